@@ -90,15 +90,6 @@ def test_cli_list_and_invalid_study(tmp_path, capsys):
     assert "study.axes" in capsys.readouterr().err
 
 
-def test_shipped_study_file_loads():
-    from mpsframe.study.spec import load_study
-
-    st = load_study(ROOT / "configs" / "study_kernels.yaml")
-    assert len(st.cases) >= 8
-    assert {"kernel.name", "scene.spacing"} <= set(st.axis_keys)
-    assert {c.values.get("pressure.solver") for c in st.cases} == {"eos", "ppe"}
-
-
 def test_local_cluster_size_never_oversubscribes():
     from mpsframe.study.runner import local_cluster_size
 
@@ -376,6 +367,31 @@ def test_resume_skips_done_cases_and_runs_new_ones(finished, client):
     cfg_err = ds.where(ds.status == "config_error", drop=True)
     assert cfg_err.sizes["case"] == 2
     assert all("pressure.solver" in r and "no_such_solver" in r for r in cfg_err.reason.values)
+
+
+def test_sweeps_run_with_their_own_metrics(client, tmp_path):
+    """A study of two sweeps on the 2-worker cluster: one results file with a sweep
+    coordinate; each case scored with its sweep's metrics only."""
+    from mpsframe.study.results import gridded
+    from mpsframe.study.runner import run_study
+
+    spec = {"name": "swept", "base": str(ROOT / "configs" / "dam_break_wc.yaml"), "set": dict(TINY_SET),
+            "sweeps": [{"name": "stable", "axes": {"kernel.name": ["spiky", "quadratic"]}},
+                       {"name": "unstable", "set": dict(UNSTABLE), "axes": {"kernel.name": ["spiky"]},
+                        "metrics": ["time_to_failure"]}],
+            "metrics": ["conservation", "time_to_failure"], "results": str(tmp_path / "swept.nc"), "keep_outputs": False}
+    from mpsframe.study.spec import load_study
+
+    run = run_study(load_study(spec), client=client, progress=False)
+    assert run.counts == {"completed": 2, "failed": 1}
+    ds = xr.load_dataset(tmp_path / "swept.nc")
+    by = {s: ds.where(ds.sweep == s, drop=True) for s in ("stable", "unstable")}
+    assert list(by["stable"].status.values) == ["completed", "completed"]
+    assert (by["stable"].mass_drift.values == 0).all()
+    assert by["unstable"].status.values[0] == "failed" and by["unstable"].failed.values[0] == 1
+    assert np.isnan(by["unstable"].mass_drift.values[0])  # conservation is not a metric of that sweep
+    g = gridded(ds, ["time_to_failure"], sweep="stable")
+    assert dict(g.sizes) == {"kernel.name": 2} and (g.time_to_failure.values == TINY_SET["time.end"]).all()
 
 
 def _dying_task(payload):

@@ -10,7 +10,7 @@ from pathlib import Path
 def _cmd(args) -> int:
     import xarray as xr
 
-    from mpsframe.study.plots import accuracy_cost, convergence, save, stability_map
+    from mpsframe.study.plots import accuracy_cost, convergence, save, select, stability_map
 
     path = Path(args.results)
     if not path.exists():
@@ -20,6 +20,23 @@ def _cmd(args) -> int:
     out = Path(args.out_dir or path.parent)
     prefix = args.prefix or path.stem
     axes = json.loads(ds.attrs.get("axes", "[]"))
+    if args.select:
+        where = {}
+        for item in args.select:
+            key, sep, value = item.partition("=")
+            if not sep or not key:
+                print(f"mpsframe: --select: given {item!r}; expected COORDINATE=VALUE (e.g. sweep=ppe)", file=sys.stderr)
+                return 2
+            where[key] = _parse_value(value)
+        try:
+            ds = select(ds, where)
+        except (KeyError, ValueError) as exc:
+            print(f"mpsframe: --select: {exc.args[0]}", file=sys.stderr)
+            return 2
+        sweep = where.get("sweep")
+        sweeps = json.loads(ds.attrs.get("sweeps", "{}") or "{}")
+        if sweep in sweeps:
+            axes = sweeps[sweep]["axes"]
     metric_vars = [v for v in ds.data_vars if "metric" in ds[v].attrs and ds[v].attrs["metric"] != "time_to_failure"]
     errors = args.error or [v for v in metric_vars if ds[v].notnull().any()][:1]
     made = []
@@ -43,12 +60,24 @@ def _cmd(args) -> int:
     return 0
 
 
+def _parse_value(text):
+    """A --select value as YAML (0.005 is a float, eos a string)."""
+    import yaml
+
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+
+
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("study-plot", help="charts of study results: accuracy vs cost, convergence, stability map")
     p.add_argument("results", help="results netCDF written by `mpsframe study`")
     p.add_argument("--error", action="append", metavar="VAR", help="metric variable to chart (default: the first scored one)")
     p.add_argument("--cost", default="wall_time_s", help="cost variable of the accuracy chart (default wall_time_s)")
     p.add_argument("--stability", nargs=2, metavar=("X", "Y"), help="stability map over these two swept keys")
+    p.add_argument("--select", action="append", metavar="COORD=VALUE",
+                   help="chart only the cases with this coordinate value (repeatable), e.g. sweep=ppe")
     p.add_argument("--out-dir", help="folder for the charts (default beside the results)")
     p.add_argument("--prefix", help="file-name prefix (default the results file's stem)")
     p.add_argument("--format", nargs="+", default=["png", "svg"], help="formats (default png svg)")

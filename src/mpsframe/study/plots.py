@@ -165,7 +165,10 @@ def stability_map(ds, x, y, title=None):
                 text[b][a] = f"{ttf[i]:.3g} s"
         elif not text[b][a]:
             text[b][a] = st[i].replace("_", "\n")
-    fig, ax = plt.subplots(figsize=(1.0 + 1.1 * len(xs), 1.2 + 0.7 * len(ys)), constrained_layout=True)
+    xlabels, ylabels = [_label(v) for v in xs], [_label(v) for v in ys]
+    long_x = max(len(t) for t in xlabels) > 7
+    fig, ax = plt.subplots(figsize=(2.0 + 1.1 * len(xs), max(3.2, 1.2 + 0.7 * len(ys)) + (0.8 if long_x else 0.0)),
+                           constrained_layout=True)
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     vmax = np.nanmax(grid) if np.isfinite(grid).any() else 1.0
     im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap=cmap, vmin=0.0, vmax=vmax, aspect="auto")
@@ -174,11 +177,11 @@ def stability_map(ds, x, y, title=None):
             v = grid[b, a]
             dark = np.isfinite(v) and v < 0.6 * vmax
             ax.text(a, b, text[b][a], ha="center", va="center", fontsize=8, color="w" if dark else "k")
-    ax.set_xticks(range(len(xs)), [_label(v) for v in xs])
-    ax.set_yticks(range(len(ys)), [_label(v) for v in ys])
+    ax.set_xticks(range(len(xs)), xlabels, rotation=30 if long_x else 0, ha="right" if long_x else "center")
+    ax.set_yticks(range(len(ys)), ylabels)
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    fig.colorbar(im, ax=ax, label="time to failure [s] (end time where completed)")
+    fig.colorbar(im, ax=ax, label="time to failure [s]\n(end time where completed)")
     ax.set_title(title or f"{ds.attrs.get('study', 'study')}: stability map (time to failure)", fontsize=10)
     return fig
 
@@ -238,6 +241,38 @@ def save(fig, stem, formats=("png", "svg"), dpi=150) -> list[Path]:
 
 
 CHARTS = {"accuracy_cost": accuracy_cost, "stability": stability_map, "convergence": convergence}
+_TITLES = {"accuracy_cost": "accuracy vs cost", "stability": "stability map (time to failure)",
+           "convergence": "convergence (p: observed order, error ~ h^p)"}
+
+
+def select(ds, where: dict):
+    """The cases of ``ds`` whose coordinates equal the given values.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Study results (dimension ``case``).
+    where : dict
+        ``{coordinate or variable: value}``, e.g. ``{"sweep": "ppe"}`` or
+        ``{"pressure.solver": "eos"}``; floats match to a relative 1e-9.
+
+    Returns
+    -------
+    xarray.Dataset
+        The matching cases; KeyError naming the coordinate if ``ds`` lacks it,
+        ValueError naming the values present if none matches.
+    """
+    keep = np.ones(ds.sizes.get("case", 0), bool)
+    for key, want in (where or {}).items():
+        vals = _values(ds, key)
+        if vals.dtype.kind == "f" and isinstance(want, (int, float)) and not isinstance(want, bool):
+            keep &= np.isclose(vals.astype(float), float(want), rtol=1e-9, atol=0.0)
+        else:
+            keep &= vals.astype(str) == str(want)
+        if not keep.any():
+            present = ", ".join(sorted({_label(v) for v in _axis_values(vals)}))
+            raise ValueError(f"select {key}={want!r}: no case matches; values present: {present}")
+    return ds.isel(case=np.flatnonzero(keep))
 
 
 def plot_study(ds, plots: dict, out_dir, prefix="study", formats=("png", "svg")) -> list[Path]:
@@ -245,7 +280,8 @@ def plot_study(ds, plots: dict, out_dir, prefix="study", formats=("png", "svg"))
 
     ``plots`` maps a chart (``accuracy_cost``, ``stability``, ``convergence``,
     or any name with ``kind:`` one of them) to the keyword arguments of its
-    function; files are ``<out_dir>/<prefix>_<name>.png|svg``.
+    function, plus ``select: {coordinate: value}`` to chart only the matching
+    cases (e.g. one sweep); files are ``<out_dir>/<prefix>_<name>.png|svg``.
     """
     paths = []
     for name, opts in (plots or {}).items():
@@ -253,6 +289,11 @@ def plot_study(ds, plots: dict, out_dir, prefix="study", formats=("png", "svg"))
         kind = opts.pop("kind", name)
         if kind not in CHARTS:
             raise ValueError(f"plots.{name}: unknown chart {kind!r}; charts: {', '.join(CHARTS)}")
-        fig = CHARTS[kind](ds, **opts)
+        where = opts.pop("select", None)
+        sub = select(ds, where) if where else ds
+        if where and "title" not in opts:
+            opts["title"] = (f"{ds.attrs.get('study', 'study')} ({', '.join(f'{k}={v}' for k, v in where.items())}): "
+                             f"{_TITLES[kind]}")
+        fig = CHARTS[kind](sub, **opts)
         paths += save(fig, Path(out_dir) / f"{prefix}_{name}", formats)
     return paths

@@ -3,6 +3,7 @@
 Layout
 ------
 - dimension ``case``; coordinate ``case`` = the case id (hash of its raw config)
+- in a study with ``sweeps``: coordinate ``sweep`` (the sweep's name), ``role = "sweep"``
 - one coordinate per swept dotted key (e.g. ``kernel.name``, ``scene.spacing``),
   attribute ``role = "axis"``; plus descriptor coordinates from the resolved config
   (``scene.name``, ``scene.spacing``, ``kernel.name``, ``pressure.solver``,
@@ -12,9 +13,11 @@ Layout
   steps, particle-steps/s, peak memory, ...
 - one variable per metric output (attribute ``metric`` = the metric's name)
 - global attributes: study name, description, the study file (JSON), base
-  source, axes (JSON list), mpsframe version, host, cores, created/updated
+  source, axes (JSON list), sweeps (JSON ``{sweep: {"axes": [...], "base": ...}}``, ``{}``
+  without sweeps), mpsframe version, host, cores, created/updated
 
-:func:`gridded` turns a full-product study into an array with one dimension per axis.
+:func:`gridded` turns a full-product study (or one of its sweeps) into an array
+with one dimension per axis.
 """
 
 from __future__ import annotations
@@ -101,6 +104,9 @@ def build_dataset(study, records: dict, metric_outputs: dict | None = None):
                 metric_outputs[var] = (m.name, attrs)
     coords = {"case": ("case", np.array([c.case_id for c in cases], dtype=object), {"long_name": "case id (hash of its raw config)"})}
     axes = study.axis_keys
+    if study.sweep_names:
+        coords["sweep"] = ("case", np.array([c.sweep for c in cases], dtype=object),
+                           {"role": "sweep", "long_name": "sweep of the study the case belongs to"})
     for k in axes:
         coords[k] = ("case", _coord_array([c.values.get(k) for c in cases]), {"role": "axis", "long_name": f"swept config key {k}"})
     desc_keys = []
@@ -132,7 +138,9 @@ def build_dataset(study, records: dict, metric_outputs: dict | None = None):
         study_source=study.source or "inline",
         base_source=study.base_source,
         axes=json.dumps(axes),
-        metrics=json.dumps([n for n, _ in study.metrics]),
+        sweeps=json.dumps({n: {"axes": a, "base": study.sweep_bases.get(n, study.base_source)}
+                           for n, a in study.sweep_axes().items()}),
+        metrics=json.dumps(list(dict.fromkeys(m.name for m in study.metric_instances()))),
         cases_total=len(study.cases),
         mpsframe_version=mpsframe.__version__,
         host=socket.gethostname(),
@@ -176,8 +184,8 @@ def load_records(path) -> dict:
     return out
 
 
-def gridded(ds, variables=None):
-    """One dimension per swept axis (for a full-product study).
+def gridded(ds, variables=None, sweep=None):
+    """One dimension per swept axis (for a full-product study or sweep).
 
     Parameters
     ----------
@@ -185,13 +193,23 @@ def gridded(ds, variables=None):
         A results Dataset.
     variables : list of str, optional
         Variables to keep; default all.
+    sweep : str, optional
+        In a study with sweeps: grid the cases of this sweep over its own axes
+        (required there, since the sweeps' axes differ).
 
     Returns
     -------
     xarray.Dataset
         Indexed by the axis coordinates (missing combinations are NaN / empty).
     """
-    axes = json.loads(ds.attrs.get("axes", "[]"))
+    sweeps = json.loads(ds.attrs.get("sweeps", "{}") or "{}")
+    if sweeps or sweep is not None:
+        if sweep not in sweeps:
+            raise ValueError(f"gridded: given sweep={sweep!r}; this study's sweeps: {', '.join(sweeps) or '(none)'}")
+        ds = ds.isel(case=np.flatnonzero(np.asarray(ds["sweep"].values).astype(str) == sweep))
+        axes = sweeps[sweep]["axes"]
+    else:
+        axes = json.loads(ds.attrs.get("axes", "[]"))
     if not axes:
         return ds
     sub = ds if variables is None else ds[list(variables)]
@@ -200,4 +218,6 @@ def gridded(ds, variables=None):
         v = sub[a].values
         if v.dtype.kind == "f" and np.isnan(v).any():
             sub = sub.assign_coords({a: ("case", np.array(["default" if np.isnan(x) else f"{x:g}" for x in v], dtype=object))})
+    if len(axes) == 1:  # one axis: a plain index, no multi-index to unstack
+        return sub.swap_dims(case=axes[0]).drop_vars("case")
     return sub.set_index(case=axes).unstack("case")

@@ -254,7 +254,7 @@ def run_study(study, scheduler=None, client=None, workers=None, threads=None, pr
     def submit(case, attempt):
         payload = {"case_id": case.case_id, "raw": case.raw, "notes": case.notes,
                    "output": str((study.outputs_dir / f"{case.case_id}.nc").resolve()),
-                   "metrics": study.metrics, "threads": threads or (t_local if cluster is not None else None),
+                   "metrics": study.case_metrics(case), "threads": threads or (t_local if cluster is not None else None),
                    "keep_output": study.spec.keep_outputs, "attempt": attempt, "host_slots": slots}
         key = f"mpsframe-case-{case.case_id}-a{attempt}-{token}"
         return client.submit(task, payload, key=key, pure=False)
