@@ -114,3 +114,58 @@ def test_fused_difference_gradient_matches_separate_p_hat_pass():
     b = np.zeros((len(pos), 2))
     ops.pressure_gradient_difference(pos, nl.start, nl.start[1:], nl.index, tg, p, re, n0, np.zeros(2), b)
     np.testing.assert_allclose(b[tg], a[tg], rtol=1e-12, atol=1e-9)
+
+
+def _top_row(pos, m=13, l0=0.1):
+    """Particles of the lattice's top layer, away from its side edges: a free surface."""
+    top = np.isclose(pos[:, -1], (m - 1) * l0)
+    inner = np.all(np.abs(pos[:, :-1] - (m - 1) * l0 / 2) < 2.5 * l0, axis=1)
+    return np.nonzero(top & inner)[0]
+
+
+@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_corrected_gradient_exact_at_a_free_surface(name, dim):
+    """A hydrostatic field p = p0 - rho g z on the top layer of a lattice (neighbours
+    only below and beside: a free surface). The corrective matrix (Khayyer & Gotoh
+    2011) recovers the exact gradient; the plain d/n0 normalisation does not (about
+    half the vertical component: the missing upper half of the neighbourhood)."""
+    ops, pos, tg, nl, re, re_lap, n0, n0_lap, lam = setup(name, dim)
+    surf = _top_row(pos)
+    p = 2000.0 - 50.0 * pos[:, -1]  # the top layer holds the minimum: p_hat_i = p_i there
+    exact = np.zeros(dim)
+    exact[-1] = -50.0
+    out = np.zeros((len(pos), dim))
+    ops.pressure_gradient_corrected(pos, nl.start, nl.start[1:], nl.index, surf, p, re, n0, 0.3, np.zeros(dim), out)
+    np.testing.assert_allclose(out[surf], np.broadcast_to(exact, out[surf].shape), rtol=1e-9, atol=1e-8)
+    plain = np.zeros((len(pos), dim))
+    ops.pressure_gradient_difference(pos, nl.start, nl.start[1:], nl.index, surf, p, re, n0, np.zeros(dim), plain)
+    assert np.all(np.abs(plain[surf, -1] / -50.0 - 1) > 0.3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_corrected_gradient_equals_plain_on_full_lattice(dim):
+    """In a complete lattice neighbourhood A_i = (n0/d) I: the corrected and the plain
+    difference gradient agree (any p field)."""
+    ops, pos, tg, nl, re, re_lap, n0, n0_lap, lam = setup("spiky", dim)
+    p = 1000.0 + 50.0 * pos[:, -1] + 30.0 * np.sin(7 * pos[:, 0])
+    a = np.zeros((len(pos), dim))
+    b = np.zeros((len(pos), dim))
+    ops.pressure_gradient_difference(pos, nl.start, nl.start[1:], nl.index, tg, p, re, n0, np.zeros(dim), a)
+    ops.pressure_gradient_corrected(pos, nl.start, nl.start[1:], nl.index, tg, p, re, n0, 0.3, np.zeros(dim), b)
+    np.testing.assert_allclose(b[tg], a[tg], rtol=1e-9, atol=1e-8)
+
+
+def test_corrected_gradient_falls_back_for_scattered_particles():
+    """A particle with a single neighbour has a singular A_i: the plain normalisation is used."""
+    ops, *_ = setup("spiky", 2)
+    pos = np.array([[0.0, 0.0], [0.1, 0.0]])
+    nl = build_neighbor_list(pos, np.ones(2, bool), 0.31, pos.min(0) - 1, pos.max(0) + 1)
+    p = np.array([0.0, 100.0])
+    a = np.zeros((2, 2))
+    b = np.zeros((2, 2))
+    tg = np.array([0])
+    ops.pressure_gradient_difference(pos, nl.start, nl.start[1:], nl.index, tg, p, 0.21, 5.0, np.zeros(2), a)
+    ops.pressure_gradient_corrected(pos, nl.start, nl.start[1:], nl.index, tg, p, 0.21, 5.0, 0.3, np.zeros(2), b)
+    assert np.all(np.isfinite(b[0]))
+    np.testing.assert_allclose(b[0], a[0])

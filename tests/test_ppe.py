@@ -26,7 +26,8 @@ from tests.conftest import run
 
 ROOT = Path(__file__).resolve().parents[1]
 PPE_CFG = ROOT / "configs" / "dam_break_ppe.yaml"
-HYDRO_CFG = ROOT / "configs" / "hydrostatic.yaml"
+HYDRO_CFG = ROOT / "configs" / "hydrostatic_ppe.yaml"
+HYDRO_WC_CFG = ROOT / "configs" / "hydrostatic.yaml"
 A = 0.05715  # Martin & Moyce column width [m]
 KERNELS = get_registry().names("kernel")
 
@@ -252,12 +253,12 @@ HYDRO = {"time.end": 1.0, "output.every": 0.02, "scene.spacing": 0.01}
 def test_hydrostatic_bed_pressure_and_noise_vs_wc(tmp_path):
     """After 1 s at l0 = 0.01 m: the PPE bed pressure is within 3 % of rho g H and its
     spread along the bed (bed_pressure_std) is below WC-MPS's on the same tank.
-    Measured: PPE 1.013 rho g H, std 9 Pa; WC-MPS 0.962 rho g H, std 22 Pa."""
+    Measured: PPE 1.013 rho g H, std 9 Pa; WC-MPS (configs/hydrostatic.yaml) 0.993 rho g H, std 16 Pa."""
     rgh = 1000 * 9.81 * 0.3
-    res, ppe = run(dict(HYDRO, **{"pressure.solver": "ppe"}), tmp_path, name="ppe.nc", config=HYDRO_CFG)
+    res, ppe = run(HYDRO, tmp_path, name="ppe.nc", config=HYDRO_CFG)
     assert res.status == "completed"
     assert abs(float(ppe.bed_pressure[-1]) / rgh - 1) <= 0.03
-    res, wc = run(HYDRO, tmp_path, name="wc.nc", config=HYDRO_CFG)
+    res, wc = run(HYDRO, tmp_path, name="wc.nc", config=HYDRO_WC_CFG)
     std_ppe, std_wc = float(ppe.bed_pressure_std[-1]), float(wc.bed_pressure_std[-1])
     assert std_ppe < std_wc, (std_ppe, std_wc)
     late = ppe.time.values >= 0.5

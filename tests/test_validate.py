@@ -65,10 +65,7 @@ def test_table_columns():
 #: cases whose quick level takes minutes: run with --runslow
 SLOW = {"open_channel"}
 
-KNOWN_MISSES = {
-    "hydrostatic": ("known miss (tests/test_validation.py, README 'Resting tank'): with the default difference "
-                    "gradient the bed pressure reads 5.5 % low after 1 s at l0 = 0.02 m (3.6 % at 0.01 m)"),
-}
+KNOWN_MISSES: dict = {}  # case -> reason, for a quick level that is known to miss (none at present)
 
 
 @pytest.mark.validation

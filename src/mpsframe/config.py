@@ -69,6 +69,12 @@ class StabilisationParams(BaseModel):
         "difference",
         description="pressure-gradient numerator: difference p_j - p_hat_i (Koshizuka et al. 1998) or symmetric p_i + p_j (Oochi et al. 2010)",
     )
+    gradient_correction: bool = Field(
+        False,
+        description="difference gradient with the corrective matrix of Khayyer & Gotoh (2011): exact for linear fields in truncated (free-surface) neighbourhoods")
+    correction_min_det: float = Field(
+        0.3, gt=0, lt=1,
+        description="corrective matrix used only where det(A_i) > this x (n0/d)^d; the plain d/n0 normalisation elsewhere (scattered particles)")
     collision: CollisionParams = Field(default_factory=CollisionParams)
     artificial_viscosity: float = Field(
         0.1, ge=0, le=1.0,

@@ -322,7 +322,11 @@ class Simulation:
         self.pressure_solver.compute(self)
         for b in self.boundaries:
             b.after_pressure(self)
-        if self.gradient_form == 0:
+        stab = self.config.stabilisation
+        if self.gradient_form == 0 and stab.gradient_correction:
+            self.ops.pressure_gradient_corrected(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, self.re, self.n0,
+                                                 stab.correction_min_det, self.period, self.grad)
+        elif self.gradient_form == 0:
             self.ops.pressure_gradient_difference(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, self.re, self.n0, self.period, self.grad)
         else:
             self.ops.pressure_gradient(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, st.pressure, self.gradient_form, self.re,

@@ -19,6 +19,9 @@ class EOSParams(Params):
     surface_asymmetry: Optional[float] = Field(
         0.2, gt=0,
         description="second free-surface criterion: neighbourhood asymmetry |sum r_ij w|/(n0 l0) above this gives p = 0 (catches surface particles beside dry walls); null = off")
+    surface_depth: float = Field(
+        0.0, ge=0, le=1,
+        description="free-surface particles take p = rho |g| surface_depth l0 instead of 0 (and it is the floor of clipped and dry-wall pressures): their depth below the free surface in spacings (0 = the MPS convention; 0.5 puts the surface half a spacing above their centres, removing the O(l0/2H) hydrostatic bias)")
     clip_negative: bool = Field(True, description="set negative pressures to 0")
     number_density: Literal["summation", "continuity"] = Field(
         "summation",
@@ -28,9 +31,10 @@ class EOSParams(Params):
 
 
 @njit(cache=True)
-def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, out):
-    """p_i = (rho c0**2 / gamma) [(n_i/n0)**gamma - 1]; p = 0 on the free surface,
-    where n_i < beta n0, or n_i < n0 and the neighbourhood asymmetry exceeds ``asym_max``.
+def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, p_surface, out):
+    """p_i = (rho c0**2 / gamma) [(n_i/n0)**gamma - 1]; p = ``p_surface`` on the free
+    surface, where n_i < beta n0, or n_i < n0 and the neighbourhood asymmetry exceeds
+    ``asym_max``.
 
     Shakibaeinia & Jin (2010); seed eq. 3.16; Monaghan (1994).
     """
@@ -39,26 +43,26 @@ def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, ou
         i = targets[t]
         ratio = n[i] / n0
         if ratio < beta or (ratio < 1.0 and asym[i] > asym_max):
-            out[i] = 0.0
+            out[i] = p_surface
             continue
         p = b * (ratio ** gamma - 1.0)
-        if clip and p < 0.0:
-            p = 0.0
+        if clip and p < p_surface:
+            p = p_surface
         out[i] = p
 
 
 @njit(cache=True)
-def tait_continuity(n_ev, n_sum, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, out):
+def tait_continuity(n_ev, n_sum, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, p_surface, out):
     """Tait pressure on the continuity number density; free surface from the kernel sum."""
     b = rho * c0 * c0 / gamma
     for t in range(targets.shape[0]):
         i = targets[t]
         if n_sum[i] < beta * n0 or (n_sum[i] < n0 and asym[i] > asym_max):
-            out[i] = 0.0
+            out[i] = p_surface
             continue
         p = b * ((n_ev[i] / n0) ** gamma - 1.0)
-        if clip and p < 0.0:
-            p = 0.0
+        if clip and p < p_surface:
+            p = p_surface
         out[i] = p
 
 
@@ -80,6 +84,8 @@ class EOSSolver(PressureSolver):
 
     def setup(self, sim) -> None:
         self.c0 = sim.sound_speed
+        #: pressure of free-surface particles [Pa]: rho |g| surface_depth l0
+        self.p_surface = float(self.config.fluid.density * np.linalg.norm(sim.gvec) * self.params.surface_depth * sim.l0)
         self.asym = np.zeros(sim.state.capacity)
         #: array the Simulation fills with the neighbourhood asymmetry in its number-density pass
         self.asymmetry = self.asym if self.params.surface_asymmetry is not None else None
@@ -99,7 +105,7 @@ class EOSSolver(PressureSolver):
                 sim.re, sim.re_lap, sim.n0, sim.n0_lap, sim.lam, pr.diffusion * sim.l0 * self.c0, self.c0,
                 sim.gvec, sim.dt, sim.period)
             tait_continuity(self.n_ev, st.number_density, self.asym, amax, sim.fluid_idx, sim.n0, self.config.fluid.density,
-                            self.c0, pr.gamma, pr.beta, pr.clip_negative, st.pressure)
+                            self.c0, pr.gamma, pr.beta, pr.clip_negative, self.p_surface, st.pressure)
             return
         tait_pressure(st.number_density, self.asym, amax, sim.pressure_targets, sim.n0, self.config.fluid.density,
-                      self.c0, pr.gamma, pr.beta, pr.clip_negative, st.pressure)
+                      self.c0, pr.gamma, pr.beta, pr.clip_negative, self.p_surface, st.pressure)
