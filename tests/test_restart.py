@@ -192,12 +192,20 @@ def _pressure_solvers():
 @pytest.mark.parametrize("solver", _pressure_solvers())
 def test_restart_is_exact_for_every_pressure_solver(tmp_path, solver):
     """Contract: whatever state a pressure solver keeps between steps, a restart
-    restores it (a resting tank, coarse, restarted after two frames)."""
-    tank = {"scene.spacing": 0.02, "output.every": 0.01, "pressure.solver": solver}
+    restores it (a resting tank, coarse, restarted after two frames). The tank of
+    configs/hydrostatic.yaml with only ``pressure.solver`` in its pressure section (the
+    shipped file sets an eos-only key)."""
+    import yaml
+
+    raw = yaml.safe_load(open("configs/hydrostatic.yaml"))
+    raw["pressure"] = {"solver": solver}
+    cfg = tmp_path / "tank.yaml"
+    cfg.write_text(yaml.safe_dump(raw))
+    tank = {"scene.spacing": 0.02, "output.every": 0.01}
 
     def run(name, end):
         path = tmp_path / name
-        assert main(["run", "configs/hydrostatic.yaml", *_args({**tank, "time.end": end}), "--out", str(path), "-q"]) == 0
+        assert main(["run", str(cfg), *_args({**tank, "time.end": end}), "--out", str(path), "-q"]) == 0
         return path
 
     full, part = run("full.nc", 0.04), run("part.nc", 0.02)
