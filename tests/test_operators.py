@@ -114,3 +114,36 @@ def test_fused_difference_gradient_matches_separate_p_hat_pass():
     b = np.zeros((len(pos), 2))
     ops.pressure_gradient_difference(pos, nl.start, nl.start[1:], nl.index, tg, p, re, n0, np.zeros(2), b)
     np.testing.assert_allclose(b[tg], a[tg], rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("no_slip", [True, False])
+def test_fused_viscous_artificial_matches_separate_passes(dim, no_slip):
+    """viscous_artificial_acceleration (one pass) equals viscous_acceleration followed by
+    artificial_viscosity, to round-off, with wall neighbours (skipped under free slip)."""
+    k = get_registry().get("kernel", "spiky")
+    ops = load_operators(k)
+    l0 = 0.1
+    pos, tg = lattice(dim, m=9 if dim == 3 else 13, l0=l0, jitter=0.05)
+    n = len(pos)
+    rng = np.random.default_rng(3)
+    vel = rng.normal(0.0, 0.2, (n, dim))
+    vel_visc = vel + rng.normal(0.0, 0.05, (n, dim))  # e.g. extrapolated wall velocities
+    kind = np.zeros(n, np.int8)
+    kind[pos[:, 0] < 2 * l0] = 1  # a wall layer on one side
+    re, re_lap = 2.1 * l0, 3.1 * l0
+    n0, n0_lap, lam = lattice_constants(k, dim, l0, 2.1, 3.1)
+    nl = build_neighbor_list(pos, np.ones(n, bool), re_lap + 0.3 * l0, pos.min(0) - 1, pos.max(0) + 1,
+                             short_radius=re + 0.3 * l0)
+    period = np.zeros(dim)
+    nu, alpha, c0 = 1e-3, 0.1, 15.0
+    a = np.ones((n, dim))
+    ops.viscous_acceleration(pos, vel_visc, kind, nl.start, nl.index, tg, nu, no_slip, re_lap, n0_lap, lam, period, a)
+    ops.artificial_viscosity(pos, vel, kind, nl.start, nl.short_end, nl.index, tg, alpha, c0, l0, re, n0, period, a)
+    b = np.ones((n, dim))
+    ops.viscous_artificial_acceleration(pos, vel, vel_visc, kind, nl.start, nl.short_end, nl.index, tg, nu, no_slip,
+                                        re_lap, n0_lap, lam, alpha, c0, l0, re, n0, period, b)
+    assert np.abs(a[tg] - 1.0).max() > 1e-3  # the terms are not trivially zero
+    np.testing.assert_allclose(b[tg], a[tg], rtol=1e-12, atol=1e-12)
+    untouched = np.setdiff1d(np.arange(n), tg)
+    assert (b[untouched] == 1.0).all()

@@ -92,6 +92,9 @@ class ViscosityModel(Component):
     """Adds the viscous acceleration to the prediction step."""
 
     needs_pass: ClassVar[bool] = True
+    #: True when ``add_acceleration(sim, acc, artificial_viscosity=alpha)`` also adds the
+    #: artificial viscosity (in the same neighbour pass); otherwise the Simulation runs it separately
+    fuses_artificial_viscosity: ClassVar[bool] = False
 
     def add_acceleration(self, sim, acc) -> None:
         raise NotImplementedError

@@ -64,7 +64,8 @@ class Simulation:
         dt = min(C l0/|u|max, C l0/c0 [acoustic solvers], nu_num l0^2/nu_max, dt_max), clipped to the next output time
         boundaries.before_step
         neighbour list: reused while every particle moved < skin/2 since its build (Verlet), else rebuilt
-        a = g + f_body [+ viscosity.add_acceleration] [+ artificial viscosity]   (stages skipped when not chosen)
+        a = g + f_body [+ viscosity.add_acceleration] [+ artificial viscosity]   (stages skipped when not chosen;
+            the newtonian model adds the artificial viscosity inside its own neighbour pass)
         u* = u^n + dt a ;  r* = r^n + dt u*                    (fluid only; seed eq. 3.10)
         n* = number density at r* (fused with the surface asymmetry when the solver asks for it)
         pressure.compute                                       (eos: Tait; ppe: Poisson solve)
@@ -188,6 +189,7 @@ class Simulation:
             self.output_variables += [v for v in getattr(comp, "output_variables", ()) if v not in self.output_variables]
         self.resolved_config = self._resolve()
         self.nl = None
+        self._displacement = 0.0
         # initial number density (for output and frame 0 diagnostics)
         self._build_neighbors()
         self.ops.number_density(st.position, self.nl.start, self.nl.short_end, self.nl.index, self.query_idx, self.re, self.period, st.number_density)
@@ -263,9 +265,12 @@ class Simulation:
     def _update_neighbors(self):
         """Verlet reuse: rebuild the list only when some particle moved more than half
         the skin since the last build (then every pair within re_lap is still listed)."""
-        if self.nl is None or self.nl.reference_position.shape != self.state.position.shape or \
-                integrate.max_displacement(self.state.position, self.nl.reference_position, self.query_idx,
-                                           self.period) > 0.5 * self.skin:
+        if self.nl is None or self.nl.reference_position.shape != self.state.position.shape:
+            self._build_neighbors()
+            return
+        self._displacement = integrate.max_displacement(self.state.position, self.nl.reference_position, self.query_idx,
+                                                        self.period)
+        if self._displacement > 0.5 * self.skin:
             self._build_neighbors()
 
     def invalidate_neighbors(self) -> None:
@@ -277,6 +282,7 @@ class Simulation:
         lo, hi = self.layout.grid_lo, self.layout.grid_hi
         self.nl = build_neighbor_list(st.position, self.active_mask, max(self.re, self.re_lap) + self.skin, lo, hi, self.period,
                                       self.query_mask, short_radius=self.re + self.skin)
+        self._displacement = 0.0  # max displacement since the build, as last measured
         self.counters["neighbor_builds"] += 1
 
     # ------------------------------------------------------------------ step
@@ -303,15 +309,24 @@ class Simulation:
         self._update_neighbors()
         acc = self.acc
         integrate.set_body_force(acc, fl, self.gvec + self.body_force)
-        if self.viscosity.needs_pass:
-            self.viscosity.add_acceleration(self, acc)
-            self.counters["viscosity_passes"] += 1
         alpha = self.config.stabilisation.artificial_viscosity
-        if alpha > 0.0:
+        # a viscosity model that can add the artificial viscosity in its own neighbour pass does
+        fuse = alpha > 0.0 and self.viscosity.needs_pass and self.viscosity.fuses_artificial_viscosity
+        if self.viscosity.needs_pass:
+            if fuse:
+                self.viscosity.add_acceleration(self, acc, artificial_viscosity=alpha)
+            else:
+                self.viscosity.add_acceleration(self, acc)
+            self.counters["viscosity_passes"] += 1
+        if alpha > 0.0 and not fuse:
             self.ops.artificial_viscosity(pos, vel, st.kind, self.nl.start, self.nl.short_end, self.nl.index, fl, alpha, self.sound_speed,
                                           self.l0, self.re, self.n0, self.period, acc)
-        integrate.predict(pos, vel, acc, fl, dt)
-        self._update_neighbors()
+        moved = integrate.predict(pos, vel, acc, fl, dt)
+        # the prediction moved no particle by more than ``moved``: while the displacement
+        # measured at the start of the step plus ``moved`` stays within half the skin, the
+        # list is still valid and the second displacement scan is skipped (same decision)
+        if self.nl is None or self._displacement + moved > 0.5 * self.skin * (1.0 - 1e-9):
+            self._update_neighbors()
         nl = self.nl
         asym = getattr(self.pressure_solver, "asymmetry", None)  # solvers that also want the surface asymmetry
         if asym is not None:

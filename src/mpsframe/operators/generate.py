@@ -13,6 +13,7 @@ import mpsframe
 
 _TEMPLATE = Path(__file__).with_name("mps.py")
 _MARK = "from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT"
+_FASTMATH_MARK = 'FASTMATH = {"reassoc", "nsz", "arcp", "contract"}  # FASTMATH-FLAGS'
 _loaded: dict = {}
 
 
@@ -29,16 +30,21 @@ def cache_dir() -> Path:
 def load_operators(kernel):
     """Return the operator module specialised for ``kernel`` (a :class:`Kernel`).
 
-    The module name carries a hash of the template, the package version and the
-    kernel's source, so a changed kernel gets fresh compiled code.
+    The module name carries a hash of the generated source, the package version and
+    the kernel's source, so a changed kernel gets fresh compiled code. With the
+    environment variable ``MPSFRAME_FASTMATH=0`` the parallel neighbour loops are
+    generated without fast-math flags (strict IEEE; slower, see ``FASTMATH`` in mps.py).
     """
     module_name, func_name = kernel.import_path
-    key = (module_name, func_name)
+    strict = os.environ.get("MPSFRAME_FASTMATH", "1").strip().lower() in ("0", "false", "no", "off")
+    key = (module_name, func_name, strict)
     if key in _loaded:
         return _loaded[key]
     template = _TEMPLATE.read_text()
-    if _MARK not in template:  # pragma: no cover - guards template edits
-        raise RuntimeError("operator template lost its kernel import marker")
+    if _MARK not in template or _FASTMATH_MARK not in template:  # pragma: no cover - guards template edits
+        raise RuntimeError("operator template lost its kernel import or fast-math marker")
+    if strict:
+        template = template.replace(_FASTMATH_MARK, "FASTMATH = False  # FASTMATH-FLAGS (MPSFRAME_FASTMATH=0)")
     py = getattr(kernel.weight, "py_func", kernel.weight)
     try:
         ksrc = inspect.getsource(py)

@@ -19,6 +19,16 @@ from numba import njit, prange
 
 from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT
 
+#: LLVM fast-math flags of the parallel neighbour loops (the per-step hot loops). They
+#: let LLVM reassociate the neighbour sums and replace divisions by loop-invariant
+#: values with multiplications, which is what vectorises those loops (AVX2 gathers,
+#: 2-3x faster); results change at round-off level (about 1e-15 relative per pass).
+#: No ``nnan``/``ninf``: NaN and Inf propagate as in IEEE arithmetic, so the failure
+#: checks still see them. ``MPSFRAME_FASTMATH=0`` generates the module with strict
+#: IEEE loops instead (see :mod:`.generate`). Serial loops (matrix assembly, tests'
+#: reference operators) are always strict.
+FASTMATH = {"reassoc", "nsz", "arcp", "contract"}  # FASTMATH-FLAGS
+
 FLUID = 0
 WALL = 1
 GHOST = 2
@@ -56,7 +66,7 @@ def _sep3(pos, i, j, period):
     return x, y, z, x * x + y * y + z * z
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def number_density(pos, start, end, index, targets, re, period, out):
     """n_i = sum_{j != i} w(r_ij, re)  (Koshizuka & Oka 1996)."""
     re2 = re * re
@@ -129,7 +139,7 @@ def laplacian(pos, start, index, targets, phi, re, n0, lam, period, out):
         out[i] = c * s
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def viscous_acceleration(pos, vel, kind, start, index, targets, nu, walls_no_slip, re, n0, lam, period, acc):
     """Add nu <lap u>_i to ``acc`` (Newtonian viscosity, seed eq. 3.19 form).
 
@@ -145,17 +155,131 @@ def viscous_acceleration(pos, vel, kind, start, index, targets, nu, walls_no_sli
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for m in range(start[i], start[i + 1]):
-            j = index[m]
-            if not walls_no_slip and kind[j] != FLUID:
-                continue
-            x, y, z, r2 = _sep3(pos, i, j, period)
-            if r2 < re2:
+        u0 = vel[i, 0]
+        u1 = vel[i, 1]
+        u2 = vel[i, 2] if d == 3 else 0.0
+        # two copies of the loop, so that the no-slip one reads no ``kind`` (a byte
+        # gather would keep it from vectorising); pairs beyond re add an exact 0
+        if walls_no_slip:
+            for m in range(start[i], start[i + 1]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
                 f = c * weight(np.sqrt(r2), re)
-                a0 += f * (vel[j, 0] - vel[i, 0])
-                a1 += f * (vel[j, 1] - vel[i, 1])
+                f = f if r2 < re2 else 0.0
+                a0 += f * (vel[j, 0] - u0)
+                a1 += f * (vel[j, 1] - u1)
                 if d == 3:
-                    a2 += f * (vel[j, 2] - vel[i, 2])
+                    a2 += f * (vel[j, 2] - u2)
+        else:
+            for m in range(start[i], start[i + 1]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                f = c * weight(np.sqrt(r2), re)
+                f = f if (r2 < re2 and kind[j] == FLUID) else 0.0
+                a0 += f * (vel[j, 0] - u0)
+                a1 += f * (vel[j, 1] - u1)
+                if d == 3:
+                    a2 += f * (vel[j, 2] - u2)
+        acc[i, 0] += a0
+        acc[i, 1] += a1
+        if d == 3:
+            acc[i, 2] += a2
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def viscous_artificial_acceleration(pos, vel, vel_visc, kind, start, short_end, index, targets, nu, walls_no_slip,
+                                    re_lap, n0_lap, lam, alpha, c0, l0, re, n0, period, acc):
+    """``viscous_acceleration`` (velocities ``vel_visc``, whole rows, radius ``re_lap``)
+    followed by ``artificial_viscosity`` (velocities ``vel``, radius ``re``) in one pass.
+
+    Both read the same neighbours at the same positions: the fused loop computes each
+    pair's separation and r once. The two sums are kept apart and added to ``acc`` in
+    the order of the separate calls (viscous first): with strict IEEE loops
+    (``MPSFRAME_FASTMATH=0``) the result is bit-identical to ``viscous_acceleration``
+    then ``artificial_viscosity``, with the default fast-math loops equal to round-off.
+    The artificial term only needs r < re, i.e. the short part of each row (``short_end``).
+    """
+    d = pos.shape[1]
+    rl2 = re_lap * re_lap
+    cv = nu * 2.0 * d / (lam * n0_lap)
+    re2 = re * re
+    c = d / n0
+    eps = 0.01 * l0 * l0
+    for t in prange(targets.shape[0]):
+        i = targets[t]
+        v0 = 0.0
+        v1 = 0.0
+        v2 = 0.0
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        u0 = vel[i, 0]
+        u1 = vel[i, 1]
+        u2 = vel[i, 2] if d == 3 else 0.0
+        w0 = vel_visc[i, 0]
+        w1 = vel_visc[i, 1]
+        w2 = vel_visc[i, 2] if d == 3 else 0.0
+        if walls_no_slip:
+            for m in range(start[i], short_end[i]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                r = np.sqrt(r2)
+                f = cv * weight(r, re_lap)
+                f = f if r2 < rl2 else 0.0
+                v0 += f * (vel_visc[j, 0] - w0)
+                v1 += f * (vel_visc[j, 1] - w1)
+                if d == 3:
+                    v2 += f * (vel_visc[j, 2] - w2)
+                dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
+                if d == 3:
+                    dot += (vel[j, 2] - u2) * z
+                # branch-free: a receding or distant pair adds an exact 0
+                f = c * alpha * c0 * l0 * dot / (r2 + eps) * weight(r, re) / r2
+                f = f if (r2 < re2 and dot < 0.0) else 0.0
+                a0 += f * x
+                a1 += f * y
+                a2 += f * z
+            for m in range(short_end[i], start[i + 1]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                f = cv * weight(np.sqrt(r2), re_lap)
+                f = f if r2 < rl2 else 0.0
+                v0 += f * (vel_visc[j, 0] - w0)
+                v1 += f * (vel_visc[j, 1] - w1)
+                if d == 3:
+                    v2 += f * (vel_visc[j, 2] - w2)
+        else:  # free slip: wall and ghost neighbours do not enter the viscous sum
+            for m in range(start[i], short_end[i]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                r = np.sqrt(r2)
+                f = cv * weight(r, re_lap)
+                f = f if (r2 < rl2 and kind[j] == FLUID) else 0.0
+                v0 += f * (vel_visc[j, 0] - w0)
+                v1 += f * (vel_visc[j, 1] - w1)
+                if d == 3:
+                    v2 += f * (vel_visc[j, 2] - w2)
+                dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
+                if d == 3:
+                    dot += (vel[j, 2] - u2) * z
+                f = c * alpha * c0 * l0 * dot / (r2 + eps) * weight(r, re) / r2
+                f = f if (r2 < re2 and dot < 0.0) else 0.0
+                a0 += f * x
+                a1 += f * y
+                a2 += f * z
+            for m in range(short_end[i], start[i + 1]):
+                j = index[m]
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                f = cv * weight(np.sqrt(r2), re_lap)
+                f = f if (r2 < rl2 and kind[j] == FLUID) else 0.0
+                v0 += f * (vel_visc[j, 0] - w0)
+                v1 += f * (vel_visc[j, 1] - w1)
+                if d == 3:
+                    v2 += f * (vel_visc[j, 2] - w2)
+        acc[i, 0] += v0
+        acc[i, 1] += v1
+        if d == 3:
+            acc[i, 2] += v2
         acc[i, 0] += a0
         acc[i, 1] += a1
         if d == 3:
@@ -179,7 +303,7 @@ def min_neighbor_pressure(pos, start, index, targets, p, re, period, out):
         out[i] = pm
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def pressure_gradient(pos, start, end, index, targets, p, p_hat, form, re, n0, period, out):
     """<grad p>_i = (d/n0) sum_j P_ij r_ij w / r**2 with the numerator P_ij chosen by ``form``.
 
@@ -209,7 +333,7 @@ def pressure_gradient(pos, start, end, index, targets, p, p_hat, form, re, n0, p
             out[i, 2] = g2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def wall_pressure_extrapolated(pos, kind, start, end, index, walls, p, rho, gvec, re, period, out):
     """p_w = sum_fluid (p_j - rho g.(r_j - r_w)) w / sum_fluid w, clipped at >= 0.
 
@@ -314,7 +438,7 @@ def continuity_number_density(pos, vel, kind, start, index, targets, n_ev, re, r
         n_ev[targets[t]] += dt * rate[t]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def artificial_viscosity(pos, vel, kind, start, end, index, targets, alpha, c0, l0, re, n0, period, acc):
     """Add the MPS form of Monaghan's artificial viscosity to ``acc``.
 
@@ -746,7 +870,7 @@ def viscous_matrix(pos, wall_vel, kind, start, index, rows, row_of, mu, coef, me
     return indptr, indices[:nnz], data[:nnz], bwall
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def number_density_asymmetry(pos, start, end, index, targets, re, n0, l0, period, n_out, a_out):
     """n_i (as :func:`number_density`) and, in the same neighbour pass, the
     neighbourhood asymmetry a_i = |sum_j r_ij w(r_ij, re)| / (n0 l0) [spacings].
@@ -775,35 +899,43 @@ def number_density_asymmetry(pos, start, end, index, targets, re, n0, l0, period
         a_out[i] = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2) / (n0 * l0)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def pressure_gradient_difference(pos, start, end, index, targets, p, re, n0, period, out):
     """<grad p>_i with the numerator p_j - p_hat_i and p_hat_i = min(p_i, p_j within re)
-    computed in the same call (Koshizuka et al. 1998): two sweeps over i's neighbours
-    while they are in cache, instead of a separate p_hat pass over all particles."""
+    computed in the same call (Koshizuka et al. 1998), in one sweep over i's neighbours:
+
+        <grad p>_i = (d/n0) [sum_j p_j k_ij - p_hat_i sum_j k_ij],  k_ij = r_ij w / r**2,
+
+    which is the same sum regrouped (p_hat_i is constant over j): round-off of order
+    1e-16 |p| / |p_j - p_hat_i|, instead of a separate p_hat sweep."""
     d = pos.shape[1]
     re2 = re * re
     c = d / n0
     for t in prange(targets.shape[0]):
         i = targets[t]
         ph = p[i]
-        for m in range(start[i], end[i]):
-            j = index[m]
-            if p[j] < ph:
-                x, y, z, r2 = _sep3(pos, i, j, period)
-                if r2 < re2:
-                    ph = p[j]
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
+        h0 = 0.0
+        h1 = 0.0
+        h2 = 0.0
         for m in range(start[i], end[i]):
             j = index[m]
             x, y, z, r2 = _sep3(pos, i, j, period)
-            if r2 < re2:
-                f = c * (p[j] - ph) * weight(np.sqrt(r2), re) / r2
-                g0 += f * x
-                g1 += f * y
-                g2 += f * z
-        out[i, 0] = g0
-        out[i, 1] = g1
+            pj = p[j]
+            inside = r2 < re2
+            ph = pj if (pj < ph and inside) else ph
+            k = weight(np.sqrt(r2), re) / r2
+            k = k if inside else 0.0  # branch-free: a pair beyond re adds an exact 0
+            pk = pj * k
+            g0 += pk * x
+            g1 += pk * y
+            g2 += pk * z
+            h0 += k * x
+            h1 += k * y
+            h2 += k * z
+        out[i, 0] = c * (g0 - ph * h0)
+        out[i, 1] = c * (g1 - ph * h1)
         if d == 3:
-            out[i, 2] = g2
+            out[i, 2] = c * (g2 - ph * h2)

@@ -67,10 +67,21 @@ class NewtonianViscosity(ViscosityModel):
         vv[nf] = 2.0 * st.velocity[nf] - self._shep[nf]
         return vv
 
-    def add_acceleration(self, sim, acc) -> None:
+    fuses_artificial_viscosity = True
+
+    def add_acceleration(self, sim, acc, artificial_viscosity: float = 0.0) -> None:
+        """Add nu <lap u>; with ``artificial_viscosity`` alpha > 0 also the artificial
+        viscosity, in the same neighbour pass (bit-identical to the two separate passes)."""
         nu = self.params.mu / self.config.fluid.density
         extrapolate = self.params.wall_velocity == "extrapolated" and sim.no_slip
         vel = self._wall_velocities(sim) if extrapolate else sim.state.velocity
+        if artificial_viscosity > 0.0:
+            st = sim.state
+            sim.ops.viscous_artificial_acceleration(
+                st.position, st.velocity, vel, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, sim.fluid_idx,
+                nu, sim.no_slip, sim.re_lap, sim.n0_lap, sim.lam, artificial_viscosity, sim.sound_speed, sim.l0,
+                sim.re, sim.n0, sim.period, acc)
+            return
         sim.ops.viscous_acceleration(
             sim.state.position, vel, sim.state.kind, sim.nl.start, sim.nl.index,
             sim.fluid_idx, nu, sim.no_slip, sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc,
