@@ -1,13 +1,13 @@
-"""Dam-break throughput benchmark: particle-steps per second at three resolutions.
+"""Dam-break throughput benchmark: particle-steps per second at four resolutions.
 
-Runs the shipped WC-MPS dam break (configs/dam_break_wc.yaml) at about 2k, 10k and
-50k particles, with and without viscosity, for a fixed number of steps, and prints
+Runs the shipped WC-MPS dam break (configs/dam_break_wc.yaml) at about 2k, 8k, 20k
+(issue 7's target 1) and 36k particles, with and without viscosity, for a fixed number of steps, and prints
 one table row per case: particles, threads, steps, steady particle-steps/s (the
 output-file definition: particles x (steps - 1) / (wall - setup)), setup s.
 Compile time is measured separately: a run in a fresh process with an empty numba
 cache (cold), then again with the cache filled (warm: the time to the first step).
 
-    python benchmarks/bench_dam_break.py [--threads 1 2] [--steps 400] [--quick]
+    python benchmarks/bench_dam_break.py [--threads 1 2] [--steps 400] [--quick] [--sizes 20k]
 """
 
 from __future__ import annotations
@@ -23,8 +23,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 A = 0.05715
-# particles across the column -> total particles including walls: 20 -> ~2k, 50 -> ~10k, 120 -> ~50k
-RESOLUTIONS = {"2k": 20, "10k": 50, "50k": 120}
+# particles across the column -> total particles including walls: 20 -> 2,032, 50 -> 8,032, 86 -> 19,984,
+# 120 -> 36,032
+RESOLUTIONS = {"2k": 20, "8k": 50, "20k": 86, "36k": 120}
 
 CASE = r'''
 import json, sys, time
@@ -53,8 +54,11 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, nargs="+", default=[1])
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--quick", action="store_true", help="only the 2k case")
+    ap.add_argument("--sizes", nargs="+", choices=list(RESOLUTIONS), help="only these cases")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per case (rows printed one by one)")
     args = ap.parse_args(argv)
     print(f"# machine: {platform.machine()} {platform.processor() or ''} cores={os.cpu_count()} python={platform.python_version()}")
+    print("# load average at start (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())
     cache = Path(tempfile.mkdtemp(prefix="mpsframe-bench-cache-"))
     base = {"time.end": 10.0, "time.max_steps": args.steps, "output.every": 10.0, "output.variables": ["kind"],
             "output.progress": False}
@@ -63,15 +67,16 @@ def main(argv=None):
     print(f"compile (cold cache, first step reached): {cold['setup']:.1f} s; warm cache: {warm['setup']:.2f} s")
     print(f"{'case':>6} {'viscosity':>10} {'threads':>7} {'particles':>9} {'steps':>6} {'Mps/s':>7} {'setup_s':>7}")
     for label, across in RESOLUTIONS.items():
-        if args.quick and label != "2k":
+        if (args.quick and label != "2k") or (args.sizes and label not in args.sizes):
             continue
         for visc in ("newtonian", "none"):
             over = dict(base, **{"scene.spacing": A / across})
             if visc == "none":
                 over["viscosity"] = {"model": "none"}
-            for th in args.threads:
+            for th in [t for _ in range(args.repeat) for t in args.threads]:
                 r = run_case(over, th, cache)
                 print(f"{label:>6} {visc:>10} {th:>7} {r['particles']:>9} {r['steps']:>6} {r['rate'] / 1e6:>7.2f} {r['setup']:>7.2f}")
+    print("# load average at end (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())
 
 
 if __name__ == "__main__":
