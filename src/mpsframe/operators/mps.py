@@ -902,40 +902,35 @@ def number_density_asymmetry(pos, start, end, index, targets, re, n0, l0, period
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def pressure_gradient_difference(pos, start, end, index, targets, p, re, n0, period, out):
     """<grad p>_i with the numerator p_j - p_hat_i and p_hat_i = min(p_i, p_j within re)
-    computed in the same call (Koshizuka et al. 1998), in one sweep over i's neighbours:
-
-        <grad p>_i = (d/n0) [sum_j p_j k_ij - p_hat_i sum_j k_ij],  k_ij = r_ij w / r**2,
-
-    which is the same sum regrouped (p_hat_i is constant over j): round-off of order
-    1e-16 |p| / |p_j - p_hat_i|, instead of a separate p_hat sweep."""
+    computed in the same call (Koshizuka et al. 1998): two sweeps over i's neighbours
+    while they are in cache, instead of a separate p_hat pass over all particles. The
+    p_hat sweep is scalar (a min-reduction would keep the loop from vectorising) and
+    needs the separation only for the few j with p_j < p_hat; the sum sweep is
+    branch-free and vectorises."""
     d = pos.shape[1]
     re2 = re * re
     c = d / n0
     for t in prange(targets.shape[0]):
         i = targets[t]
         ph = p[i]
+        for m in range(start[i], end[i]):
+            j = index[m]
+            if p[j] < ph:
+                x, y, z, r2 = _sep3(pos, i, j, period)
+                if r2 < re2:
+                    ph = p[j]
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
-        h0 = 0.0
-        h1 = 0.0
-        h2 = 0.0
         for m in range(start[i], end[i]):
             j = index[m]
             x, y, z, r2 = _sep3(pos, i, j, period)
-            pj = p[j]
-            inside = r2 < re2
-            ph = pj if (pj < ph and inside) else ph
-            k = weight(np.sqrt(r2), re) / r2
-            k = k if inside else 0.0  # branch-free: a pair beyond re adds an exact 0
-            pk = pj * k
-            g0 += pk * x
-            g1 += pk * y
-            g2 += pk * z
-            h0 += k * x
-            h1 += k * y
-            h2 += k * z
-        out[i, 0] = c * (g0 - ph * h0)
-        out[i, 1] = c * (g1 - ph * h1)
+            f = c * (p[j] - ph) * weight(np.sqrt(r2), re) / r2
+            f = f if r2 < re2 else 0.0  # branch-free: a pair beyond re adds an exact 0
+            g0 += f * x
+            g1 += f * y
+            g2 += f * z
+        out[i, 0] = g0
+        out[i, 1] = g1
         if d == 3:
-            out[i, 2] = c * (g2 - ph * h2)
+            out[i, 2] = g2

@@ -27,8 +27,31 @@ class EOSParams(Params):
     diffusion: float = Field(0.1, ge=0, description="continuity mode: diffusion coefficient delta, kappa = delta l0 c0 [m2 s-1]")
 
 
+@njit(cache=True, inline="always")
+def _power(x, gamma, igamma):
+    """x**gamma; for an integral exponent 1 <= igamma <= 16 (igamma > 0) by repeated
+    squaring, a few multiplications instead of a pow call (agrees to a few ulp)."""
+    if igamma <= 0:
+        return x ** gamma
+    r = 1.0
+    b = x
+    n = igamma
+    while n > 0:
+        if n & 1:
+            r *= b
+        n >>= 1
+        if n > 0:
+            b *= b
+    return r
+
+
+def integral_exponent(gamma: float) -> int:
+    """gamma as an int when it is integral and in 1..16 (the fast path of ``_power``), else 0."""
+    return int(gamma) if float(gamma).is_integer() and 1 <= gamma <= 16 else 0
+
+
 @njit(cache=True, parallel=True)
-def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, out):
+def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, out, igamma=0):
     """p_i = (rho c0**2 / gamma) [(n_i/n0)**gamma - 1]; p = 0 on the free surface,
     where n_i < beta n0, or n_i < n0 and the neighbourhood asymmetry exceeds ``asym_max``.
 
@@ -41,7 +64,7 @@ def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, ou
         if ratio < beta or (ratio < 1.0 and asym[i] > asym_max):
             out[i] = 0.0
             continue
-        p = b * (ratio ** gamma - 1.0)
+        p = b * (_power(ratio, gamma, igamma) - 1.0)
         if clip and p < 0.0:
             p = 0.0
         out[i] = p
@@ -102,4 +125,4 @@ class EOSSolver(PressureSolver):
                             self.c0, pr.gamma, pr.beta, pr.clip_negative, st.pressure)
             return
         tait_pressure(st.number_density, self.asym, amax, sim.pressure_targets, sim.n0, self.config.fluid.density,
-                      self.c0, pr.gamma, pr.beta, pr.clip_negative, st.pressure)
+                      self.c0, pr.gamma, pr.beta, pr.clip_negative, st.pressure, integral_exponent(pr.gamma))

@@ -5,9 +5,23 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+from numba import njit, prange
 from pydantic import Field
 
 from mpsframe.components import Params, ViscosityModel
+
+
+@njit(cache=True, parallel=True)
+def _extrapolated_velocity(vel, shep, nonfluid, out):
+    """out = vel, except out[j] = 2 vel[j] - shep[j] for j in ``nonfluid`` (one pass, no temporaries)."""
+    d = vel.shape[1]
+    for i in prange(vel.shape[0]):
+        for k in range(d):
+            out[i, k] = vel[i, k]
+    for t in prange(nonfluid.shape[0]):
+        j = nonfluid[t]
+        for k in range(d):
+            out[j, k] = 2.0 * vel[j, k] - shep[j, k]
 
 
 class NoViscosity(ViscosityModel):
@@ -52,26 +66,26 @@ class NewtonianViscosity(ViscosityModel):
         u_w = 2 v_w - <u>_w with <u>_w the Shepard mean of the fluid velocity within
         re_laplacian (Adami, Hu & Adams 2012, eqs. 22-23), so that the profile
         continues antisymmetrically into the wall and u = v_w at the wall surface."""
-        from mpsframe.viscosity.rheology import fluid_near_walls
+        from mpsframe.viscosity.rheology import fluid_near_walls, nonfluid_sublist
 
         st = sim.state
         if sim.nl is not self._nl_seen:
             self._nl_seen = sim.nl
             self._near = fluid_near_walls(st.kind, sim.nl.start, sim.nl.index, sim.fluid_idx)
             self._nonfluid = np.nonzero(st.kind != 0)[0]
-        sim.ops.wall_shepard(st.position, st.velocity, st.kind, sim.nl.start, sim.nl.index, self._near,
+            # the wall/ghost neighbours of the near-wall fluid only (same order as the list)
+            self._wall_start, self._wall_index = nonfluid_sublist(st.kind, sim.nl.start, sim.nl.index, self._near,
+                                                                  st.kind.shape[0])
+        sim.ops.wall_shepard(st.position, st.velocity, st.kind, self._wall_start, self._wall_index, self._near,
                              sim.re_lap, sim.period, self._shep, self._den)
-        vv = self._vv
-        vv[:] = st.velocity
-        nf = self._nonfluid
-        vv[nf] = 2.0 * st.velocity[nf] - self._shep[nf]
-        return vv
+        _extrapolated_velocity(st.velocity, self._shep, self._nonfluid, self._vv)
+        return self._vv
 
     fuses_artificial_viscosity = True
 
     def add_acceleration(self, sim, acc, artificial_viscosity: float = 0.0) -> None:
         """Add nu <lap u>; with ``artificial_viscosity`` alpha > 0 also the artificial
-        viscosity, in the same neighbour pass (bit-identical to the two separate passes)."""
+        viscosity, in the same neighbour pass (equal to the two separate passes to round-off)."""
         nu = self.params.mu / self.config.fluid.density
         extrapolate = self.params.wall_velocity == "extrapolated" and sim.no_slip
         vel = self._wall_velocities(sim) if extrapolate else sim.state.velocity

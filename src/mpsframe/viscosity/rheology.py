@@ -99,6 +99,34 @@ def fluid_near_walls(kind, start, index, fluid):
     return out[:n]
 
 
+@njit(cache=True)
+def nonfluid_sublist(kind, start, index, near, n):
+    """CSR rows (by particle, ``n`` + 1 offsets) holding, for the particles in ``near``,
+    only their wall and ghost neighbours, in the order of the full list (other rows
+    empty). Loops that scatter from the fluid onto the walls (``wall_shepard``) visit
+    these few pairs instead of every pair, with the same sums in the same order."""
+    count = np.zeros(n + 1, np.int64)
+    for t in range(near.shape[0]):
+        i = near[t]
+        c = 0
+        for m in range(start[i], start[i + 1]):
+            if kind[index[m]] != FLUID:
+                c += 1
+        count[i + 1] = c
+    for i in range(n):
+        count[i + 1] += count[i]
+    sub = np.empty(count[n], index.dtype)
+    for t in range(near.shape[0]):
+        i = near[t]
+        p = count[i]
+        for m in range(start[i], start[i + 1]):
+            j = index[m]
+            if kind[j] != FLUID:
+                sub[p] = j
+                p += 1
+    return count, sub
+
+
 class VariableViscosityParams(Params):
     pairwise_mean: Literal["harmonic", "arithmetic", "geometric"] = Field(
         "harmonic", description="mean of mu_i and mu_j in the momentum term: harmonic 2 mu_i mu_j/(mu_i + mu_j) (default), arithmetic (mu_i + mu_j)/2, or geometric (mu_i mu_j)^0.5")
