@@ -1,30 +1,28 @@
 """Per-step array updates of the time integrator, as numba loops over index arrays.
 
-Kept out of numpy fancy indexing, which copies on every ``a[idx] += b[idx]``. The
-per-step loops are parallel (prange): each particle's update is independent and the
-maxima are exact, so the results do not depend on the number of threads.
+Kept out of numpy fancy indexing, which copies on every ``a[idx] += b[idx]``.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def set_body_force(acc, targets, force):
     """acc_i = force (gravity + body force) for i in targets."""
     d = acc.shape[1]
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         for k in range(d):
             acc[i, k] = force[k]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def predict(pos, vel, acc, targets, dt):
     """u* = u + dt a ; r* = r + dt u* (seed eq. 3.10). Returns max |dt u*| [m]."""
     d = pos.shape[1]
     dmax = 0.0
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         s = 0.0
         for k in range(d):
@@ -32,16 +30,17 @@ def predict(pos, vel, acc, targets, dt):
             dx = dt * vel[i, k]
             pos[i, k] += dx
             s += dx * dx
-        dmax = max(dmax, s)
+        if s > dmax:
+            dmax = s
     return np.sqrt(dmax)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def correct(pos, vel, grad, targets, dt, rho):
     """u^{n+1} = u* - (dt/rho) grad p ; r^{n+1} = r* + dt (u^{n+1} - u*) (seed eqs. 3.7, 3.9)."""
     d = pos.shape[1]
     c = -dt / rho
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         for k in range(d):
             dv = c * grad[i, k]
@@ -49,26 +48,27 @@ def correct(pos, vel, grad, targets, dt, rho):
             pos[i, k] += dt * dv
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def max_speed(vel, targets):
     """max_i |u_i| over targets [m s-1]."""
     d = vel.shape[1]
     m = 0.0
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         s = 0.0
         for k in range(d):
             s += vel[i, k] * vel[i, k]
-        m = max(m, s)
+        if s > m:
+            m = s
     return np.sqrt(m)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def max_displacement(pos, ref, targets, period):
     """max_i |r_i - ref_i| (minimum image on periodic axes) [m]: the Verlet-list skin check."""
     d = pos.shape[1]
     m = 0.0
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         s = 0.0
         for k in range(d):
@@ -76,7 +76,8 @@ def max_displacement(pos, ref, targets, period):
             if period[k] > 0.0:
                 dx -= period[k] * np.rint(dx / period[k])
             s += dx * dx
-        m = max(m, s)
+        if s > m:
+            m = s
     return np.sqrt(m)
 
 

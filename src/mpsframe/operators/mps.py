@@ -333,7 +333,7 @@ def pressure_gradient(pos, start, end, index, targets, p, p_hat, form, re, n0, p
             out[i, 2] = g2
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH)
 def wall_pressure_extrapolated(pos, kind, start, end, index, walls, p, rho, gvec, re, period, out):
     """p_w = sum_fluid (p_j - rho g.(r_j - r_w)) w / sum_fluid w, clipped at >= 0.
 
@@ -346,7 +346,7 @@ def wall_pressure_extrapolated(pos, kind, start, end, index, walls, p, rho, gvec
     g0 = gvec[0]
     g1 = gvec[1]
     g2 = gvec[2] if d == 3 else 0.0
-    for t in prange(walls.shape[0]):
+    for t in range(walls.shape[0]):  # serial: a few wall particles, not worth a parallel region
         i = walls[t]
         sw = 0.0
         sp = 0.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal, Optional
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from pydantic import Field
 
 from mpsframe.components import Params, PressureSolver
@@ -50,7 +50,7 @@ def integral_exponent(gamma: float) -> int:
     return int(gamma) if float(gamma).is_integer() and 1 <= gamma <= 16 else 0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, out, igamma=0):
     """p_i = (rho c0**2 / gamma) [(n_i/n0)**gamma - 1]; p = 0 on the free surface,
     where n_i < beta n0, or n_i < n0 and the neighbourhood asymmetry exceeds ``asym_max``.
@@ -58,7 +58,7 @@ def tait_pressure(n, asym, asym_max, targets, n0, rho, c0, gamma, beta, clip, ou
     Shakibaeinia & Jin (2010); seed eq. 3.16; Monaghan (1994).
     """
     b = rho * c0 * c0 / gamma
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         i = targets[t]
         ratio = n[i] / n0
         if ratio < beta or (ratio < 1.0 and asym[i] > asym_max):

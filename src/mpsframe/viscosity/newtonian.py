@@ -5,20 +5,20 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from pydantic import Field
 
 from mpsframe.components import Params, ViscosityModel
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _extrapolated_velocity(vel, shep, nonfluid, out):
     """out = vel, except out[j] = 2 vel[j] - shep[j] for j in ``nonfluid`` (one pass, no temporaries)."""
     d = vel.shape[1]
-    for i in prange(vel.shape[0]):
+    for i in range(vel.shape[0]):
         for k in range(d):
             out[i, k] = vel[i, k]
-    for t in prange(nonfluid.shape[0]):
+    for t in range(nonfluid.shape[0]):
         j = nonfluid[t]
         for k in range(d):
             out[j, k] = 2.0 * vel[j, k] - shep[j, k]
