@@ -14,8 +14,14 @@
 # disorder of the sheared WC-MPS flow adds a numerical shear stress of roughly
 # 25 % (no artificial viscosity) to 45 % (alpha = 0.1) of the physical one at this
 # resolution (docs/open_boundaries.md); at Re = 2 it is a few per cent.
-# Flow-through time L / U = 2 s; viscous time H^2 / nu = 0.4 s; steady from ~3.5 s.
+# Flow-through time L / U = 2 s; viscous time H^2 / nu = 0.4 s; steady from ~4 s.
 # The profile is taken at x = 0.5 m, averaged over the frames of the last 2 s.
+# Stabilisation (measured, docs/open_boundaries.md 3.1; 6 s, Re = 2): the WC-MPS
+# defaults (plain difference gradient, artificial viscosity 0.1, surface p = 0)
+# give depth +3.0 %, profile L2 3.7 %: the disordered sheared flow adds resistance.
+# The corrective-matrix gradient (+1.9 %, 2.0 %), no artificial viscosity and the
+# free-surface pressure rho g l0/2 (+1.1 %, 1.6 %; at 12 s +1.4 %, 1.5 %) meet the
+# issue's 2 % depth and 5 % profile.
 scene:
   name: open_channel
   spacing: 0.01
@@ -32,6 +38,10 @@ viscosity:
   mu: 25.0                    # nu = 0.025 m2/s
 pressure:
   solver: eos
+  surface_depth: 0.5          # free-surface particles at rho g l0/2 (the surface half a spacing above them)
+stabilisation:
+  gradient_correction: true   # corrective-matrix pressure gradient (Khayyer & Gotoh 2011)
+  artificial_viscosity: 0.0   # alpha = 0.1 adds shear resistance (depth +1.9 % with it, +1.1 % without)
 boundaries:
   inflow:
     mode: auto                # -> known_velocity (Fr < 1)

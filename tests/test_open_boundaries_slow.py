@@ -2,8 +2,7 @@
 
 - the laminar open channel of configs/laminar_channel.yaml against the
   half-Poiseuille profile (L2 within 5 % of the surface velocity) and its depth
-  (within 3 %; the issue's 2 % is an xfail), with inflow and outflow, about 1-2
-  minutes on one core;
+  (within the issue's 2 %), with inflow and outflow, about 1-2 minutes on one core;
 - the storage invariant and the mass balance at every step over 20 domain
   flow-through times at a coarse spacing, with a bounded particle count (about
   2 minutes on one core).
@@ -35,19 +34,12 @@ def laminar_run(tmp_path_factory):
 def test_laminar_channel_profile_matches_half_poiseuille(laminar_run):
     rep = laminar_run
     assert rep["invariant_violation"] == 0 and rep["balance_violation"] == 0
-    assert rep["l2_rel_surface_velocity"] < 0.05, rep  # measured 0.041
+    assert rep["l2_rel_surface_velocity"] < 0.05, rep  # measured 0.016
 
 
 @pytest.mark.slow
-def test_laminar_channel_depth_within_3_percent(laminar_run):
-    assert abs(laminar_run["depth_rel_error"]) < 0.03, laminar_run  # measured -0.023
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="issue 5 asks for 2 %; measured -2.3 %: the zero-velocity wall/ghost no-slip "
-                                        "is a partial slip (first row), which lowers the normal depth; see docs/open_boundaries.md")
 def test_laminar_channel_depth_within_2_percent(laminar_run):
-    assert abs(laminar_run["depth_rel_error"]) < 0.02, laminar_run
+    assert abs(laminar_run["depth_rel_error"]) < 0.02, laminar_run  # measured +0.011
 
 
 @pytest.mark.slow
