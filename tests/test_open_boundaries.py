@@ -309,7 +309,8 @@ def test_ice_sheet_scene_builds_a_fixed_sheet():
     _steps(sim, 20, lambda s: s.storage_pool.check_invariants())
 
 
-@pytest.mark.parametrize("name", ["open_channel.yaml", "ice_sheet.yaml", "laminar_channel.yaml"])
+@pytest.mark.parametrize("name", ["open_channel.yaml", "ice_sheet.yaml", "ice_sheet_short.yaml",
+                                  "laminar_channel.yaml"])
 def test_shipped_configs_validate(name):
     cfg = load_config(ROOT / "configs" / name, [("output.progress", False)])
     assert cfg.scene.name in ("open_channel", "ice_sheet")
@@ -332,3 +333,37 @@ def test_restart_continues_the_books(tmp_path):
     assert np.array_equal(cont.state.kind, full.state.kind)
     assert np.allclose(cont.state.position, full.state.position, atol=1e-12)
     assert cont.storage_pool.entered == full.storage_pool.entered and cont.storage_pool.left == full.storage_pool.left
+
+
+def test_inflow_ghost_pressure_from_the_measured_depth(tmp_path):
+    """ghost_pressure: measured: the inflow ghosts and the entering particles take
+    rho g (h - y) with h the relaxed depth measured at the inlet; the depth follows
+    a raised surface; a restart continues it exactly."""
+    sim = _sim(**{"boundaries.inflow.ghost_pressure": "measured", "boundaries.inflow.depth_relax": 1e-9})
+    inflow = next(b for b in sim.boundaries if b.name == "inflow")
+    rho, g, l0 = sim.config.fluid.density, sim.config.fluid.gravity, sim.l0
+    _steps(sim, 50)
+    H = inflow.depth
+    assert abs(inflow.inlet_depth - H) < 0.5 * l0, (inflow.inlet_depth, H)
+    gy = sim.state.position[inflow.ghosts, 1]
+    assert np.allclose(sim.state.pressure[inflow.ghosts], rho * g * np.maximum(inflow.inlet_depth - gy, 0.0))
+    # raise the water at the inlet by two spacings: the measured depth follows at once (relax ~ 0)
+    st = sim.state
+    fl = sim.fluid_idx
+    near = fl[st.position[fl, 0] < 3 * l0]
+    st.position[near, 1] += 2 * l0
+    _steps(sim, 1)
+    assert inflow.inlet_depth > H + 1.0 * l0
+    # restart: the measured depth is part of the state
+    o = dict(COARSE, **{"boundaries.inflow.ghost_pressure": "measured", "time.end": 0.1})
+    cfg_full = load_config(LAMINAR, list(o.items()))
+    full = Simulation(cfg_full)
+    full.run(path=tmp_path / "full.nc", progress=False)
+    o["time.end"] = 0.05
+    Simulation(load_config(LAMINAR, list(o.items()))).run(path=tmp_path / "part.nc", progress=False)
+    cont = Simulation.from_restart(cfg_full, tmp_path / "part.nc")
+    cont.run(path=tmp_path / "cont.nc", progress=False)
+    a = next(b for b in cont.boundaries if b.name == "inflow")
+    b = next(b for b in full.boundaries if b.name == "inflow")
+    assert a.inlet_depth == b.inlet_depth
+    assert np.allclose(cont.state.position, full.state.position, atol=1e-12)

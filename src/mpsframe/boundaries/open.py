@@ -41,7 +41,11 @@ scene, see :mod:`mpsframe.scenes.open_channel`)::
     dropped: the backlog sum_j (a_j - o_j) is reported (``inflow_backlog``) and
     made up when the slot is free, and entered + sum_j a_j is the exact integral.
   Entering particles take the inflow velocity and the hydrostatic pressure
-  rho g (H - y_j). A fluid particle pushed back across the inlet line, or (known
+  rho g (H - y_j); with ``ghost_pressure: measured`` H is replaced, in the ghost
+  and entry pressures, by the depth measured at the inlet (the top of the
+  connected fluid within ``window`` spacings of the inlet line + dl/2, relaxed
+  over ``depth_relax``), which the seed's "hydrostatic pressure from the flow
+  depth" (3.5.2) suggests; the ghost rows and entry heights still end at H. A fluid particle pushed back across the inlet line, or (known
   velocity) closer than half a spacing to a conveyor ghost, returns to the
   storage pool (counted as ``inflow_returned``). The ghost columns end at the
   inflow depth: water that rises above it at the inlet (e.g. the surge
@@ -243,6 +247,10 @@ class InflowParams(Params):
         None, description="table profile: [[height above bed [m], u [m s-1]], ...], increasing heights, linear interpolation")
     ramp_time: float = Field(0.0, ge=0, description="the inflow velocity rises linearly from 0 to u(y) over this time [s] (0 = at once)")
     window: float = Field(3.0, gt=0, description="known_pressure: zero-gradient velocity from the fluid within this many spacings of the inlet")
+    ghost_pressure: Literal["fixed", "measured"] = Field(
+        "fixed",
+        description="pressure of the inflow ghosts and of entering particles: hydrostatic from the inflow depth H (fixed), or from the depth measured at the inlet (measured: top of the connected fluid within window spacings of the inlet line + dl/2, relaxed over depth_relax; seed 3.5.2 'hydrostatic pressure from the flow depth')")
+    depth_relax: float = Field(0.1, gt=0, description="ghost_pressure measured: relaxation time of the measured inlet depth [s]")
     min_gap: float = Field(
         0.85, ge=0, lt=1.5,
         description="known_velocity: a row's conveyor holds (its entries kept as backlog, never dropped) while its front would come closer than this many spacings to a fluid particle")
@@ -297,7 +305,10 @@ class InflowBoundary(_OpenBoundary):
         self.returned = 0
         st = sim.state
         gy = st.position[self.ghosts, 1]
-        self.ghost_p = self.rho * self.g * np.maximum(self.depth - gy, 0.0)
+        self.ghost_y = gy
+        #: inlet depth of the ghost pressure: H, or the measured one (ghost_pressure: measured)
+        self.inlet_depth = float(self.depth)
+        self.ghost_p = self.rho * self.g * np.maximum(self.inlet_depth - gy, 0.0)
         self.ghost_u = np.zeros(self.ghosts.size)
         self.ghost_u[self.above] = self.u_rows[self.ghost_row[self.above]]
         if self.mode == "known_pressure":
@@ -338,7 +349,29 @@ class InflowBoundary(_OpenBoundary):
             self.ghost_u[self.above] = self.row_u[self.ghost_row[self.above]]
             self._set_ghost_velocity(sim, 1.0)
 
+    def _measure_depth(self, sim):
+        """ghost_pressure measured: relax the inlet depth towards the top of the connected
+        fluid within ``window`` spacings of the inlet line (+ dl/2) and update the ghost
+        pressure rho g (h - y)."""
+        from mpsframe.probes.basic import body_mask
+
+        st = sim.state
+        fl = sim.fluid_idx
+        near = fl[st.position[fl, 0] < self.params.window * self.l0]
+        if near.size < 3:
+            return
+        pos = st.position[near]
+        body = pos[body_mask(pos, self.l0)]
+        if not len(body):
+            return
+        h = float(body[:, 1].max()) + 0.5 * self.l0
+        a = min(1.0, sim.dt / self.params.depth_relax)
+        self.inlet_depth += a * (h - self.inlet_depth)
+        self.ghost_p = self.rho * self.g * np.maximum(self.inlet_depth - self.ghost_y, 0.0)
+
     def after_pressure(self, sim) -> None:
+        if self.params.ghost_pressure == "measured":
+            self._measure_depth(sim)
         sim.state.pressure[self.ghosts] = self.ghost_p
 
     def after_positions(self, sim) -> None:
@@ -421,13 +454,14 @@ class InflowBoundary(_OpenBoundary):
         pool.commit()
 
     def _init(self, st, idx, y):
-        p = self.rho * self.g * np.maximum(self.depth - y, 0.0)
+        p = self.rho * self.g * np.maximum(self.inlet_depth - y, 0.0)
         st.pressure[idx] = p
         st.number_density[idx] = 0.0
         self.pool.init_entered(idx, p)
 
     def _own_state(self) -> dict:
-        out = {"remainder": self.remainder.copy(), "offset": self.offset.copy(), "returned": np.array(self.returned)}
+        out = {"remainder": self.remainder.copy(), "offset": self.offset.copy(), "returned": np.array(self.returned),
+               "inlet_depth": np.array(self.inlet_depth)}
         if self.mode == "known_pressure":
             out["row_u"] = self.row_u.copy()
         return out
@@ -436,6 +470,9 @@ class InflowBoundary(_OpenBoundary):
         self.remainder[:] = values["remainder"]
         self.offset[:] = values["offset"]
         self.returned = int(values["returned"])
+        if "inlet_depth" in values:
+            self.inlet_depth = float(values["inlet_depth"])
+            self.ghost_p = self.rho * self.g * np.maximum(self.inlet_depth - self.ghost_y, 0.0)
         if "row_u" in values:
             self.row_u[:] = values["row_u"]
             self.ghost_u[self.above] = self.row_u[self.ghost_row[self.above]]
@@ -451,13 +488,14 @@ class InflowBoundary(_OpenBoundary):
             "inflow_returned": ((), {}, {"units": "1", "long_name": "fluid particles pushed back across the inlet line, cumulative"}),
             "inflow_discharge_prescribed": ((), {}, {"units": "m2 s-1", "long_name": "prescribed inflow discharge per unit width, dl sum_j u(y_j)"}),
             "inflow_backlog": ((), {}, {"units": "1", "long_name": "entries due but held back because the conveyor was blocked by fluid, sum_j (a_j - o_j) (known_velocity)"}),
+            "inflow_depth": ((), {}, {"units": "m", "long_name": "inlet depth of the ghost pressure (H, or the measured one with ghost_pressure: measured)"}),
         })
         return out
 
     def sample(self, sim) -> dict:
         out = super().sample(sim)
         out.update({"inflow_entered": self.pool.entered_by.get("inflow", 0), "inflow_returned": self.returned,
-                    "inflow_backlog": float((self.remainder - self.offset).sum()),
+                    "inflow_backlog": float((self.remainder - self.offset).sum()), "inflow_depth": self.inlet_depth,
                     "inflow_discharge_prescribed": self.prescribed_discharge(sim.time) if self.mode == "known_velocity" else np.nan})
         return out
 
