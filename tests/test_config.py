@@ -41,13 +41,15 @@ def test_set_strings_are_parsed_as_yaml():
     "override,expect",
     [
         (("kernel.name", "nope"), ["kernel.name", '"nope"', "spiky", "quadratic"]),
-        (("viscosity.tau_B", 3.0), ["viscosity.tau_B", "unknown key"]),
+        (("viscosity.tau_B", 3.0), ["viscosity.tau_B", "unknown key", "allowed here: ", "model", "mu"]),
+        (("time.bogus", 1), ["time.bogus", "allowed here: courant, dt_max, end"]),
+        (("stabilisation.collision.foo", 1), ["stabilisation.collision.foo", "distance, enabled, restitution"]),
         (("kernel.re", 0.5), ["kernel.re", "0.5", "greater than 1"]),
         (("time.courant", "fast"), ["time.courant", '"fast"']),
         (("stabilisation.gradient", "magic"), ["stabilisation.gradient", "symmetric"]),
         (("pressure.solver", "bogus"), ["pressure.solver", "eos"]),
         (("scene.name", "moon"), ["scene.name", "dam_break", "hydrostatic"]),
-        (("nonsense", 1), ["nonsense", "unknown key"]),
+        (("nonsense", 1), ["nonsense", "unknown key", "scene", "time"]),
     ],
 )
 def test_errors_name_key_value_and_allowed(override, expect):
@@ -57,6 +59,16 @@ def test_errors_name_key_value_and_allowed(override, expect):
     assert "\n" not in msg
     for part in expect:
         assert part in msg, msg
+
+
+def test_key_of_another_solver_lists_the_chosen_solvers_keys():
+    """A solver-specific key left in the file when --set switches the solver: exit-2 message
+    names the key and lists what the chosen solver takes."""
+    with pytest.raises(ConfigError) as exc:
+        load_config("configs/hydrostatic.yaml", [("pressure.solver", "ppe")])
+    msg = str(exc.value)
+    assert msg.startswith("pressure.surface_depth: given 0.5; unknown key; allowed here:"), msg
+    assert "relaxation" in msg and "tolerance" in msg
 
 
 def test_missing_required_field():

@@ -180,13 +180,42 @@ def _dotted(loc, raw: dict) -> str:
     return ".".join(parts)
 
 
-def _format_validation_error(exc: ValidationError, raw: dict) -> str:
+def _allowed_keys(path: str, raw: dict, model, registry) -> list[str]:
+    """The keys allowed beside the unknown key at dotted ``path`` (empty when unknown)."""
+    parts = path.split(".")[:-1]
+    if not parts:
+        return sorted(model.model_fields)
+    if parts[0] in SELECTORS:
+        kind, selector, _ = SELECTORS[parts[0]]
+        try:
+            cls = registry.get(kind, (raw.get(parts[0]) or {}).get(selector)).Params
+        except Exception:
+            return []
+        fields = [selector, *cls.model_fields]
+        rest = parts[1:]
+    else:
+        cls, fields, rest = model, None, parts
+    for name in rest:
+        field = getattr(cls, "model_fields", {}).get(name)
+        ann = getattr(field, "annotation", None)
+        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+            return []
+        cls, fields = ann, None
+    return sorted(fields if fields is not None else cls.model_fields)
+
+
+def _format_validation_error(exc: ValidationError, raw: dict, model=None, registry=None) -> str:
     err = exc.errors()[0]
     path = _dotted(err["loc"], raw)
     given = err.get("input")
     if err["type"] == "missing":
         return f"{path}: {_fmt_allowed(err)}"
-    return f"{path}: given {json.dumps(given, default=str)}; {_fmt_allowed(err)}"
+    allowed = _fmt_allowed(err)
+    if err["type"] == "extra_forbidden" and model is not None:
+        keys = _allowed_keys(path, raw, model, registry)
+        if keys:
+            allowed = f"unknown key; allowed here: {', '.join(keys)}"
+    return f"{path}: given {json.dumps(given, default=str)}; {allowed}"
 
 
 def validate_config(raw: dict, registry=None):
@@ -217,7 +246,7 @@ def validate_config(raw: dict, registry=None):
     try:
         return model.model_validate(raw)
     except ValidationError as exc:
-        raise ConfigError(_format_validation_error(exc, raw)) from None
+        raise ConfigError(_format_validation_error(exc, raw, model, registry)) from None
 
 
 def load_yaml(path) -> dict:
