@@ -79,6 +79,9 @@ class PressureSolver(Component):
     """
 
     acoustic: ClassVar[bool] = True
+    #: pressure of free-surface particles [Pa] (0: the MPS convention); the wall handler
+    #: also uses it as the floor of dry wall-layer pressures. Set by a solver's ``setup``.
+    p_surface: float = 0.0
 
     def density_ratio(self, p):
         """n/n0 that this solver associates with pressure p (for prepared initial states)."""

@@ -67,7 +67,7 @@ class WallBoundary(BoundaryHandler):
         if self.params.pressure == "extrapolated":
             sim.ops.wall_pressure_extrapolated(st.position, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, self.walls,
                                                st.pressure, rho, sim.gvec, sim.re, sim.period, st.pressure)
-        p_s = getattr(sim.pressure_solver, "p_surface", 0.0)
+        p_s = sim.pressure_solver.p_surface
         if p_s > 0.0:
             st.pressure[self.walls] = np.maximum(st.pressure[self.walls], p_s)
         _ghost_pressure(st.position, self.ghosts, st.ghost_parent, st.pressure, rho, sim.gvec,

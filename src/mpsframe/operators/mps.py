@@ -66,6 +66,38 @@ def _sep3(pos, i, j, period):
     return x, y, z, x * x + y * y + z * z
 
 
+@njit(cache=True, inline="always")
+def _p_hat(pos, i, first, last, index, p, re2, period):
+    """p_hat_i = min(p_i, p_j for index[first:last] within re) (Koshizuka et al. 1998).
+
+    A scalar sweep: the separation is needed only for the few j with p_j below the
+    running minimum (a min-reduction would keep a summing loop from vectorising)."""
+    ph = p[i]
+    for m in range(first, last):
+        j = index[m]
+        if p[j] < ph:
+            x, y, z, r2 = _sep3(pos, i, j, period)
+            if r2 < re2:
+                ph = p[j]
+    return ph
+
+
+@njit(cache=True, inline="always")
+def _approach(vel, j, u0, u1, u2, x, y, z, d):
+    """u_ij . r_ij of the pair (i, j), with u_i = (u0, u1, u2): negative when approaching."""
+    dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
+    if d == 3:
+        dot += (vel[j, 2] - u2) * z
+    return dot
+
+
+@njit(cache=True, inline="always")
+def _artificial_pair(k, dot, r, r2, re, eps):
+    """-(d/n0) Pi_ij w / r**2 of the artificial viscosity for an approaching pair, with
+    k = (d/n0) alpha c0 l0 and Pi_ij = -alpha c0 l0 dot / (r**2 + eps) (Monaghan 1992)."""
+    return k * dot / (r2 + eps) * weight(r, re) / r2
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def number_density(pos, start, end, index, targets, re, period, out):
     """n_i = sum_{j != i} w(r_ij, re)  (Koshizuka & Oka 1996)."""
@@ -205,6 +237,7 @@ def viscous_artificial_acceleration(pos, vel, vel_visc, kind, start, short_end, 
     re2 = re * re
     c = d / n0
     eps = 0.01 * l0 * l0
+    k = c * alpha * c0 * l0
     for t in prange(targets.shape[0]):
         i = targets[t]
         v0 = 0.0
@@ -230,11 +263,9 @@ def viscous_artificial_acceleration(pos, vel, vel_visc, kind, start, short_end, 
                 v1 += f * (vel_visc[j, 1] - w1)
                 if d == 3:
                     v2 += f * (vel_visc[j, 2] - w2)
-                dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
-                if d == 3:
-                    dot += (vel[j, 2] - u2) * z
+                dot = _approach(vel, j, u0, u1, u2, x, y, z, d)
                 # branch-free: a receding or distant pair adds an exact 0
-                f = c * alpha * c0 * l0 * dot / (r2 + eps) * weight(r, re) / r2
+                f = _artificial_pair(k, dot, r, r2, re, eps)
                 f = f if (r2 < re2 and dot < 0.0) else 0.0
                 a0 += f * x
                 a1 += f * y
@@ -259,10 +290,8 @@ def viscous_artificial_acceleration(pos, vel, vel_visc, kind, start, short_end, 
                 v1 += f * (vel_visc[j, 1] - w1)
                 if d == 3:
                     v2 += f * (vel_visc[j, 2] - w2)
-                dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
-                if d == 3:
-                    dot += (vel[j, 2] - u2) * z
-                f = c * alpha * c0 * l0 * dot / (r2 + eps) * weight(r, re) / r2
+                dot = _approach(vel, j, u0, u1, u2, x, y, z, d)
+                f = _artificial_pair(k, dot, r, r2, re, eps)
                 f = f if (r2 < re2 and dot < 0.0) else 0.0
                 a0 += f * x
                 a1 += f * y
@@ -289,18 +318,10 @@ def viscous_artificial_acceleration(pos, vel, vel_visc, kind, start, short_end, 
 @njit(cache=True)
 def min_neighbor_pressure(pos, start, index, targets, p, re, period, out):
     """p_hat_i = min(p_i, min_j p_j) over neighbours within re (Koshizuka et al. 1998)."""
-    d = pos.shape[1]
-    dx = np.empty(d)
     re2 = re * re
     for t in range(targets.shape[0]):
         i = targets[t]
-        pm = p[i]
-        for m in range(start[i], start[i + 1]):
-            j = index[m]
-            if p[j] < pm:
-                if _sep(pos, i, j, period, dx) < re2:
-                    pm = p[j]
-        out[i] = pm
+        out[i] = _p_hat(pos, i, start[i], start[i + 1], index, p, re2, period)
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -451,22 +472,24 @@ def artificial_viscosity(pos, vel, kind, start, end, index, targets, alpha, c0, 
     re2 = re * re
     c = d / n0
     eps = 0.01 * l0 * l0
+    k = c * alpha * c0 * l0
     for t in prange(targets.shape[0]):
         i = targets[t]
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
+        u0 = vel[i, 0]
+        u1 = vel[i, 1]
+        u2 = vel[i, 2] if d == 3 else 0.0
         for m in range(start[i], end[i]):
             j = index[m]
             x, y, z, r2 = _sep3(pos, i, j, period)
             if r2 >= re2:
                 continue
-            dot = (vel[j, 0] - vel[i, 0]) * x + (vel[j, 1] - vel[i, 1]) * y
-            if d == 3:
-                dot += (vel[j, 2] - vel[i, 2]) * z
+            dot = _approach(vel, j, u0, u1, u2, x, y, z, d)
             if dot >= 0.0:
                 continue
-            f = c * alpha * c0 * l0 * dot / (r2 + eps) * weight(np.sqrt(r2), re) / r2
+            f = _artificial_pair(k, dot, np.sqrt(r2), r2, re, eps)
             a0 += f * x
             a1 += f * y
             a2 += f * z
@@ -904,21 +927,13 @@ def pressure_gradient_difference(pos, start, end, index, targets, p, re, n0, per
     """<grad p>_i with the numerator p_j - p_hat_i and p_hat_i = min(p_i, p_j within re)
     computed in the same call (Koshizuka et al. 1998): two sweeps over i's neighbours
     while they are in cache, instead of a separate p_hat pass over all particles. The
-    p_hat sweep is scalar (a min-reduction would keep the loop from vectorising) and
-    needs the separation only for the few j with p_j < p_hat; the sum sweep is
-    branch-free and vectorises."""
+    p_hat sweep (:func:`_p_hat`) is scalar; the sum sweep is branch-free and vectorises."""
     d = pos.shape[1]
     re2 = re * re
     c = d / n0
     for t in prange(targets.shape[0]):
         i = targets[t]
-        ph = p[i]
-        for m in range(start[i], end[i]):
-            j = index[m]
-            if p[j] < ph:
-                x, y, z, r2 = _sep3(pos, i, j, period)
-                if r2 < re2:
-                    ph = p[j]
+        ph = _p_hat(pos, i, start[i], end[i], index, p, re2, period)
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
@@ -954,13 +969,7 @@ def pressure_gradient_corrected(pos, start, end, index, targets, p, re, n0, min_
     aref = (n0 / d) ** d
     for t in prange(targets.shape[0]):
         i = targets[t]
-        ph = p[i]
-        for m in range(start[i], end[i]):
-            j = index[m]
-            if p[j] < ph:
-                x, y, z, r2 = _sep3(pos, i, j, period)
-                if r2 < re2:
-                    ph = p[j]
+        ph = _p_hat(pos, i, start[i], end[i], index, p, re2, period)
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
