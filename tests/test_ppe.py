@@ -178,6 +178,8 @@ def test_dam_break_output_contract(dam_break):
     assert np.all(ds.cg_residual_max.values[1:] <= 1e-7)
     assert not np.all(np.diff(it_max[1:]) >= 0)  # a per-frame maximum, not a running one
     assert np.all(ds.ppe_unknowns.values[1:] > 700) and np.all(ds.ppe_time_s.values[1:] > 0)
+    # the CG part of the PPE time (the rest is assembly and the source term)
+    assert np.all(ds.ppe_solve_s.values[1:] > 0) and np.all(ds.ppe_solve_s.values[1:] < ds.ppe_time_s.values[1:])
     # the pressure is clipped at zero and vanishes on the free surface
     p = ds.pressure.values[-1][ds.kind.values[-1] == 0]
     assert p.min() == 0.0 and p.max() > 500.0

@@ -219,7 +219,8 @@ class PPESolver(PressureSolver):
     Per output frame (mean and max over the steps since the previous frame):
     ``cg_iterations_*``, ``cg_residual_*`` (final ||b - A p||/||b||), and
     ``ppe_unknowns``, ``ppe_floating`` (rows of the last solve; rows whose diagonal
-    was doubled), ``ppe_time_s`` (assembly + solve wall time since the frame before).
+    was doubled), ``ppe_time_s`` (assembly + solve wall time since the frame before)
+    and ``ppe_solve_s`` (the CG part of it).
     """
 
     name = "ppe"
@@ -234,6 +235,7 @@ class PPESolver(PressureSolver):
         "ppe_unknowns": ((), "i4", {"units": "1", "long_name": "unknowns of the last pressure solve"}),
         "ppe_floating": ((), "i4", {"units": "1", "long_name": "rows of the last solve in clusters with no Dirichlet particle (diagonal doubled)"}),
         "ppe_time_s": ((), "f8", {"units": "s", "long_name": "wall time of PPE assembly and solve since the previous frame"}),
+        "ppe_solve_s": ((), "f8", {"units": "s", "long_name": "wall time of the CG solves since the previous frame (part of ppe_time_s)"}),
     }
 
     def __init__(self, params, config):
@@ -283,7 +285,8 @@ class PPESolver(PressureSolver):
         self._dt_unclipped = None
         self._reused_time = np.nan  # time stepped on a reused pressure since the last solve (nan: no solve yet)
         sim.stats.update(cg_iterations_mean=np.nan, cg_iterations_max=0, cg_residual_mean=np.nan,
-                         cg_residual_max=np.nan, ppe_unknowns=0, ppe_floating=0, ppe_time_s=0.0)
+                         cg_residual_max=np.nan, ppe_unknowns=0, ppe_floating=0, ppe_time_s=0.0,
+                         ppe_solve_s=0.0)
 
     def _reset(self):
         self._n = 0
@@ -292,6 +295,7 @@ class PPESolver(PressureSolver):
         self._res_sum = 0.0
         self._res_max = 0.0
         self._time = 0.0
+        self._solve_time = 0.0
 
     def restart_state(self, sim) -> dict:
         """The clipped-step bookkeeping: the last unclipped dt and the time stepped on a reused pressure."""
@@ -438,7 +442,9 @@ class PPESolver(PressureSolver):
             A, diag, nfloat = assemble(sim, rows, row_of, pr.compressibility, dt_s)
             b = self.source(sim, rows, dt_s)
             x0 = p[rows].copy() if pr.initial_guess == "previous" else None
+            t1 = _time.perf_counter()
             x, its, res, info = self.solve(A, b, diag, x0)
+            self._solve_time += _time.perf_counter() - t1
             if info != 0 or not np.isfinite(res):
                 raise NumericalFailure(
                     f"pressure Poisson equation: CG did not converge (info {info}): relative residual {res:.3g} "
@@ -455,4 +461,4 @@ class PPESolver(PressureSolver):
         self._time += _time.perf_counter() - t0
         sim.stats.update(cg_iterations_mean=self._it_sum / self._n, cg_iterations_max=self._it_max,
                          cg_residual_mean=self._res_sum / self._n, cg_residual_max=self._res_max,
-                         ppe_unknowns=m, ppe_floating=nfloat, ppe_time_s=self._time)
+                         ppe_unknowns=m, ppe_floating=nfloat, ppe_time_s=self._time, ppe_solve_s=self._solve_time)
