@@ -41,7 +41,15 @@ stabilisation:
     enabled: false            # Koshizuka et al.'s pair collision (tests/test_ppe.py shows its effect)
 time:
   end: 0.54                   # T = t sqrt(2 g / a) = 10
-  courant: 0.2                # no acoustic limit: dt from CFL / viscous / dt_max
+  courant: 0.1                # no acoustic limit: dt from CFL / viscous / dt_max
+  # 0.1, not 0.2: dt convergence (20 across, T <= 3). At 0.2, dt = 4.0-5.1e-4 s
+  # (dt_max until T = 1.5) and halving it moves the front 0.028 a forward on average, more
+  # than the scatter from a 1 % change of dt: RMS(Z) 0.124 -> 0.104. From 0.1 to 0.05 the front
+  # moves 1.2 % of Z at most (RMS 0.012 a), within that scatter (0.024 a): converged in dt.
+  # RMS(Z) over courant 0.098-0.102: 0.107 +- 0.003; WC-MPS over 0.196-0.204: 0.108 +- 0.005
+  # (a tie). 40 across: 0.094 +- 0.001 against WC 0.092; there 0.2 is on the stability edge
+  # (0.202 fails, n/n0 1.22 at t = 0.08 s). Much smaller steps do not converge: at a uniform
+  # dt of 3.2e-5 s (20 across) the number-density source makes the pressure noisy, RMS 0.16.
 output:
   path: dam_break_ppe.nc
   every: 0.005

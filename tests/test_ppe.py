@@ -186,10 +186,11 @@ def test_dam_break_output_contract(dam_break):
 @pytest.mark.validation
 def test_dam_break_front_20_across(dam_break):
     """Front of the connected body against Martin & Moyce over T <= 3 at 20 particles
-    across: RMS(Z) within the WC-MPS figure of DESIGN.md (about 0.18); measured 0.118
-    (the current WC-MPS: 0.097 in the same sitting, docs/ppe.md)."""
+    across: measured 0.104 at the shipped courant 0.1, where the front is converged in dt
+    (0.107 +- 0.003 over courant 0.098-0.102; WC-MPS 0.108 +- 0.005 over 0.196-0.204, 0.113
+    at 0.2). At courant 0.2 (dt mostly dt_max) it read 0.124, above this bound."""
     res, ds = dam_break
-    assert martin_moyce_rms(ds) <= 0.18
+    assert martin_moyce_rms(ds) <= 0.12
 
 
 @pytest.mark.validation
