@@ -28,7 +28,6 @@ shared 2-core machine a busy neighbour changes the 2-thread figures most.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import re
@@ -36,6 +35,9 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _fresh_process import run_case_script  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 A = 0.05715  # Martin & Moyce column width [m]
@@ -64,16 +66,8 @@ print(json.dumps(out))
 
 
 def run_case(config, overrides, threads, cache, env_extra=None):
-    """Run one case in a fresh process; returns the JSON dict of CASE (or {'error': ...})."""
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), NUMBA_CACHE_DIR=str(cache), MPSFRAME_CACHE_DIR=str(cache),
-               **(env_extra or {}))
-    with tempfile.TemporaryDirectory() as tmp:
-        proc = subprocess.run([sys.executable, "-c", CASE, json.dumps(overrides), str(config), str(Path(tmp) / "b.nc")],
-                              env=env, capture_output=True, text=True)
-    if proc.returncode != 0:
-        tail = proc.stderr.strip().splitlines()
-        return {"error": tail[-1] if tail else f"exit {proc.returncode}"}
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    """Run one case of CASE in a fresh process; its JSON dict, or {'error': ...}."""
+    return run_case_script(CASE, overrides, config, threads, cache, env_extra)
 
 
 class Table:

@@ -13,13 +13,13 @@ Martin & Moyce (1952) (``mpsframe.analysis.metrics.martin_moyce_rms``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _fresh_process import run_case_script  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 A = 0.05715
@@ -44,15 +44,8 @@ print(json.dumps(dict(status=res.status, particles=res.particles, steps=res.step
 
 
 def run(config, across, threads):
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     over = {"scene.spacing": A / across, "time.end": 0.17, "output.every": 0.005, "output.progress": False}
-    with tempfile.TemporaryDirectory() as tmp:
-        proc = subprocess.run([sys.executable, "-c", CASE, json.dumps(over), str(config), str(Path(tmp) / "d.nc")],
-                              env=env, capture_output=True, text=True)
-    if proc.returncode != 0:
-        tail = proc.stderr.strip().splitlines()
-        return {"error": tail[-1] if tail else f"exit {proc.returncode}"}
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return run_case_script(CASE, over, config, threads)
 
 
 def main(argv=None):

@@ -19,18 +19,6 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, inline="always")
-def distance2(pos, i, j, period):
-    """|r_j - r_i|**2 with the minimum image along periodic axes (period[k] > 0)."""
-    r2 = 0.0
-    for k in range(pos.shape[1]):
-        dx = pos[j, k] - pos[i, k]
-        if period[k] > 0.0:
-            dx -= period[k] * np.rint(dx / period[k])
-        r2 += dx * dx
-    return r2
-
-
 @njit(cache=True)
 def _cell_coords(pos, active, lo, inv_cell, ncell):
     n, d = pos.shape
