@@ -49,6 +49,12 @@ probes:
     x: 2.5
     window: 10.0
     height: 0.25
+  - name: velocity_profile    # A over a 0.6 m slab (|x - 2.5| < 15 spacings): the steady-state test
+    x: 2.5
+    label: Aw
+    half_width: 15.0
+    window: 10.0
+    height: 0.25
   - name: velocity_profile    # the same station, 1 s window (for Figure 3-7-like snapshots)
     x: 2.5
     label: A1s

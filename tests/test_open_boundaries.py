@@ -151,6 +151,24 @@ def test_outflow_returns_particles_to_the_pool():
     assert out.left_count == pool.left_by["outflow"]
 
 
+def test_outflow_ghosts_never_march_upstream():
+    """Fluid flowing back at the outlet (a recirculation reaching it) must not drag the
+    outflow ghosts upstream into the fluid: their row velocity is clipped at zero."""
+    sim = _sim()
+    out = next(b for b in sim.boundaries if b.name == "outflow")
+    L = sim.layout.info["open_channel"]["length"]
+    st = sim.state
+    near = sim.fluid_idx[st.position[sim.fluid_idx, 0] > L - out.params.window * sim.l0]
+    st.velocity[near, 0] = -0.3
+    out.before_step(sim)
+    assert np.all(out.row_u >= 0.0) and np.all(st.velocity[out.buf, 0] >= 0.0)
+    x0 = st.position[out.buf, 0].copy()
+    buf0 = out.buf.copy()
+    _steps(sim, 20, lambda s: s.state.velocity.__setitem__((near[s.state.kind[near] == 0], 0), -0.3))
+    still = np.isin(buf0, out.buf)
+    assert np.all(st.position[buf0[still], 0] >= x0[still] - 1e-12)
+
+
 def test_fixed_outflow_scheme_returns_particles():
     sim = _sim(**{"boundaries.outflow.scheme": "fixed", "boundaries.outflow.ghost_velocity": "zero"})
     _steps(sim, 300, lambda s: s.storage_pool.check_invariants())
@@ -367,3 +385,28 @@ def test_inflow_ghost_pressure_from_the_measured_depth(tmp_path):
     b = next(b for b in full.boundaries if b.name == "inflow")
     assert a.inlet_depth == b.inlet_depth
     assert np.allclose(cont.state.position, full.state.position, atol=1e-12)
+
+
+def test_steady_time_of_a_relaxing_profile_ignores_the_partly_filled_surface_bin():
+    """u(z, t) = u_s(z) (1 - exp(-t/tau)): the change over 10 s relative to u drops below
+    1 % at t* = tau ln((e^(10/tau) - 1)/0.01) + ... (solved numerically here); a noisy
+    surface bin with 2 samples against 40 must not hide it, and without min_fill it does."""
+    import xarray as xr
+
+    from mpsframe.analysis.open_channel import steady_report, steady_time
+
+    t = np.arange(0.0, 120.0, 0.5)
+    z = np.arange(5) * 0.02 + 0.01
+    tau = 8.0
+    u = np.outer(1.0 - np.exp(-t / tau), 0.3 + z)
+    count = np.full(u.shape, 40.0)
+    count[:, -1] = 2.0
+    u[:, -1] = 0.3 + 0.1 * np.random.default_rng(1).standard_normal(t.size)
+    ds = xr.Dataset({"profile_u": (("time", "profile_z"), u), "profile_count": (("time", "profile_z"), count)},
+                    coords={"time": t, "profile_z": z})
+    exact = next(ti for ti in t if ti >= 10 and (np.exp(-(ti - 10) / tau) - np.exp(-ti / tau)) / (1 - np.exp(-ti / tau)) < 0.01)
+    ts, _ = steady_time(ds)
+    assert ts == exact
+    assert steady_time(ds, min_fill=0.0)[0] is None or steady_time(ds, min_fill=0.0)[0] > exact
+    rep = steady_report(ds)
+    assert rep["held_fraction"] == 1.0 and rep["max_change_after"] < 0.01

@@ -63,6 +63,19 @@ class CollisionParams(BaseModel):
     restitution: float = Field(0.2, ge=0, le=1.0, description="coefficient of restitution e")
 
 
+class ShiftingParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    enabled: bool = Field(False, description="Fickian particle shifting after each step (off by default)")
+    coefficient: float = Field(
+        2.0, gt=0, le=10.0,
+        description="A in dr_i = -A l0 |u|max dt <grad C>_i, i.e. A l0^2 CFL Ma with CFL = c0 dt/l0 and Ma = |u|max/c0 "
+                    "(Skillen et al. 2013; Jandaghian & Shakibaeinia 2020: A = 2, range 1-6)")
+    surface_threshold: float = Field(
+        0.97, gt=0, le=1.0,
+        description="particles with n* < this x n0 shift only tangentially to the free surface (Lind et al. 2012)")
+    max_shift: float = Field(0.1, gt=0, le=0.5, description="largest shift of one step [spacings]")
+
+
 class StabilisationParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
     gradient: Literal["difference", "symmetric"] = Field(
@@ -79,6 +92,7 @@ class StabilisationParams(BaseModel):
     artificial_viscosity: float = Field(
         0.1, ge=0, le=1.0,
         description="alpha of Monaghan's artificial viscosity (MPS form; acoustic damping; 0 = off)")
+    shifting: ShiftingParams = Field(default_factory=ShiftingParams)
 
 
 class ChecksParams(BaseModel):

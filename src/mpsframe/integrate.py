@@ -49,6 +49,22 @@ def correct(pos, vel, grad, targets, dt, rho):
 
 
 @njit(cache=True)
+def displace(pos, dr, targets):
+    """r_i += dr_i for i in targets (a particle shift). Returns max |dr_i| [m]."""
+    d = pos.shape[1]
+    dmax = 0.0
+    for t in range(targets.shape[0]):
+        i = targets[t]
+        s = 0.0
+        for k in range(d):
+            pos[i, k] += dr[i, k]
+            s += dr[i, k] * dr[i, k]
+        if s > dmax:
+            dmax = s
+    return np.sqrt(dmax)
+
+
+@njit(cache=True)
 def max_speed(vel, targets):
     """max_i |u_i| over targets [m s-1]."""
     d = vel.shape[1]

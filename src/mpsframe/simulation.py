@@ -73,6 +73,7 @@ class Simulation:
         <grad p> with p_hat_i inside the same pass (difference form) or p_i + p_j (symmetric)
         u^{n+1} = u* - (dt/rho) <grad p>;  r^{n+1} = r* + dt (u^{n+1} - u*)   (seed eqs. 3.7, 3.9)
         collision (optional)
+        particle shifting (optional): r^{n+1} += -A l0 |u|max dt <grad C>   (Lind et al. 2012)
         boundaries.after_positions
         t += dt; failure checks every checks.check_every steps; output frame when due
 
@@ -182,6 +183,10 @@ class Simulation:
             self.dt_max = min(self.dt_max, self.pressure_solver.default_dt_max(self))
         self.grad = np.zeros((st.capacity, self.dim))
         self.acc = np.zeros((st.capacity, self.dim))
+        self.shift = None
+        if config.stabilisation.shifting.enabled:
+            self.shift = np.zeros((st.capacity, self.dim))
+            self.stats["shift_max"] = 0.0
         # per-particle output variables: the config's plus those components add
         # (``output_variables``, e.g. the effective viscosity of a non-Newtonian model)
         self.output_variables = list(config.output.variables)
@@ -350,10 +355,24 @@ class Simulation:
         col = self.config.stabilisation.collision
         if col.enabled:
             self.ops.collision(pos, vel, st.kind, nl.start, nl.index, fl, col.distance * self.l0, col.restitution, dt, self.period)
+        if stab.shifting.enabled:
+            self._shift(dt)
         for b in self.boundaries:
             b.after_positions(self)
         self.time += dt
         self.steps += 1
+
+    def _shift(self, dt: float) -> None:
+        """Fickian particle shift of the fluid (``stabilisation.shifting``), with the
+        number density n* of this step as the concentration; velocities are not
+        corrected (the shift of one step is a small fraction of a spacing)."""
+        sh, st, nl = self.config.stabilisation.shifting, self.state, self.nl
+        beta = sh.surface_threshold * self.n0
+        diffusivity = sh.coefficient * self.l0 * float(integrate.max_speed(st.velocity, self.fluid_idx)) * dt
+        self.ops.particle_shift(st.position, st.kind, st.number_density, nl.start, nl.short_end, nl.index, self.fluid_idx,
+                                self.re, self.n0, diffusivity, beta, sh.max_shift * self.l0, self.period, self.shift)
+        moved = integrate.displace(st.position, self.shift, self.fluid_idx) / self.l0
+        self.stats["shift_max"] = max(self.stats["shift_max"], moved)
 
     def check(self) -> None:
         """Raise :class:`NumericalFailure` on NaN/Inf, a particle through a wall or out
@@ -392,6 +411,13 @@ class Simulation:
             out.update(p.variables(self))
         return out
 
+    def step_variables(self) -> dict:
+        """Per-frame scalars beyond dt, dt_limit and step: the pressure solver's and the shifting's."""
+        out = dict(getattr(self.pressure_solver, "step_variables", lambda: {})())
+        if self.config.stabilisation.shifting.enabled:
+            out["shift_max"] = ((), "f8", {"units": "1", "long_name": "largest particle shift of one step since the last frame [spacings]"})
+        return out
+
     def step_values(self) -> dict:
         vals = {"dt": self.dt, "dt_limit": self.dt_limit, "step": self.steps}
         vals.update(self.stats)
@@ -410,8 +436,8 @@ class Simulation:
         path = path or cfg.output.path
         restart = getattr(self, "restart_info", None)  # set by Simulation.from_restart
         append_at = restart.append_at(path) if restart is not None else None
-        writer = NetCDFWriter(path, self, self.output_variables, self.probe_variables(),
-                              getattr(self.pressure_solver, "step_variables", lambda: {})(), append_at=append_at)
+        writer = NetCDFWriter(path, self, self.output_variables, self.probe_variables(), self.step_variables(),
+                              append_at=append_at)
         if append_at is None:  # a restart appending to its file has this frame already
             writer.write_frame(self, self.probe_values(), self.step_values())
         hook = self.registry.hook
@@ -460,6 +486,8 @@ class Simulation:
                 if self.time >= next_out - 1e-9 * every:
                     self.check()
                     writer.write_frame(self, self.probe_values(), self.step_values())
+                    if "shift_max" in self.stats:
+                        self.stats["shift_max"] = 0.0
                     hook.mpsframe_frame_written(simulation=self, frame=writer.frames - 1)
                     next_out = advance_output_time(next_out, every, end)
                 if bar is not None:

@@ -60,26 +60,53 @@ def profile_l2_error(z, u_sim, u_ref, u_scale, z_max=None):
     return float(np.sqrt(np.mean((u_sim[ok] - u_ref[ok]) ** 2)) / u_scale)
 
 
-def steady_time(ds, var="profile_u", change=0.01, over=10.0, scale=None):
+def steady_time(ds, var="profile_u", change=0.01, over=10.0, scale=None, min_fill=0.5):
     """First output time t at which the (window-averaged) profile differs from the
     one ``over`` seconds earlier by less than ``change`` (max |du| over the bins,
     relative to ``scale``, default the largest |u| of the later profile).
-    Returns (t or None, the relative changes per frame as a numpy array)."""
+
+    Bins holding fewer than ``min_fill`` x the median sample count of the filled bins
+    (from ``<var>``'s ``_count`` companion, where the file has it) are left out at
+    both times: the partly filled bin at the free surface holds a few samples of
+    particles that happen to rise into it, and its mean is noise. 0 keeps every bin.
+    Returns (t or None, the relative changes per frame as a numpy array).
+    """
     t = ds["time"].values
     u = ds[var].values
+    cname = var[:-2] + "_count" if var.endswith("_u") else None
+    count = ds[cname].values if cname and cname in ds and min_fill > 0 else None
     rel = np.full(t.size, np.nan)
     for i in range(t.size):
-        j = np.searchsorted(t, t[i] - over + 1e-9)
+        j = np.searchsorted(t, t[i] - over - 1e-9 * max(1.0, abs(t[i])))  # the frame ``over`` s earlier
         if t[i] - over < -1e-9 or j >= i:
             continue
         a, b = u[i], u[j]
         ok = np.isfinite(a) & np.isfinite(b)
+        if count is not None:
+            for c in (count[i], count[j]):
+                filled = c[c > 0]
+                if filled.size:
+                    ok &= c >= min_fill * np.median(filled)
         if not ok.any():
             continue
         s = scale or np.nanmax(np.abs(a[ok]))
         rel[i] = np.max(np.abs(a[ok] - b[ok])) / s if s > 0 else np.nan
     hit = np.nonzero(rel < change)[0]
     return (float(t[hit[0]]) if hit.size else None), rel
+
+
+def steady_report(ds, var="profile_u", change=0.01, over=10.0, min_fill=0.5) -> dict:
+    """:func:`steady_time` and whether the state held: the share of the later frames
+    that meet the criterion too, the median and largest change after it."""
+    t, rel = steady_time(ds, var, change, over, min_fill=min_fill)
+    out = {"steady_time": t, "last_change": float(rel[-1]) if rel.size else None}
+    if t is not None:
+        later = rel[ds["time"].values > t]
+        later = later[np.isfinite(later)]
+        if later.size:
+            out.update(held_fraction=float(np.mean(later < change)), median_change_after=float(np.median(later)),
+                       max_change_after=float(later.max()))
+    return out
 
 
 def mass_balance(ds) -> dict:
@@ -178,6 +205,7 @@ def main(argv=None) -> int:
     a.add_argument("--var", default="profile_u")
     a.add_argument("--change", type=float, default=0.01)
     a.add_argument("--over", type=float, default=10.0)
+    a.add_argument("--min-fill", type=float, default=0.5, help="leave out bins with fewer samples than this x the median bin")
     a = sub.add_parser("plot", help="chart of the velocity profiles")
     a.add_argument("paths", nargs="+")
     a.add_argument("--out", required=True)
@@ -196,8 +224,7 @@ def main(argv=None) -> int:
     elif args.cmd == "steady":
         import xarray as xr
 
-        t, rel = steady_time(xr.load_dataset(args.path), args.var, args.change, args.over)
-        print(json.dumps({"steady_time": t, "last_change": float(rel[-1]) if rel.size else None}))
+        print(json.dumps(steady_report(xr.load_dataset(args.path), args.var, args.change, args.over, args.min_fill)))
     else:
         plot_profiles(args.paths, args.out, time=args.time, title=args.title, prefixes=args.prefix,
                       hlines=args.hline, curve_labels=list(args.label) if args.label else None)

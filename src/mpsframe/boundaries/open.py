@@ -528,7 +528,7 @@ class OutflowBoundary(_OpenBoundary):
     ``scheme: buffer`` (default): a fluid particle that crosses the outlet line
     x = L below the outflow depth (plus half a spacing) becomes an outflow ghost
     where it stands; the outflow ghosts move downstream at their row's velocity
-    (zero gradient from the fluid just upstream, or the prescribed one), keep
+    (zero gradient from the fluid just upstream, never negative, or the prescribed one), keep
     their height, carry the mode's pressure, and return to the pool when they have
     crossed the ``layers`` ghost columns (x >= L + layers dl). A particle crossing
     above the outflow depth returns to the pool at once, so the ghost column height
@@ -599,7 +599,9 @@ class OutflowBoundary(_OpenBoundary):
             sel, r = self._near(sim, self.x_out - self.params.window * self.l0, self.x_out, self.rows)
             mean = _row_means(sim.state.velocity[sel, 0], r, self.rows.size)
             ok = np.isfinite(mean)
-            self.row_u[ok] = mean[ok]
+            # an outlet admits no inflow: where the fluid next to it flows back, the ghosts
+            # stand still instead of marching upstream into the fluid
+            self.row_u[ok] = np.maximum(mean[ok], 0.0)
         self._apply_velocity(sim)
 
     def after_pressure(self, sim) -> None:
