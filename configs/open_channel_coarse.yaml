@@ -3,15 +3,16 @@
 # rho g l0/2) and a fifth of the default artificial viscosity: the variant that runs the seed's
 # 200 s here, in under half an hour on one core.
 #
-# Measured (2-core x86-64 VM, one thread, the other core partly busy; docs/open_boundaries.md 3.3):
-#   200 s in 700,400 steps, 1,664 s wall (27.7 min), 1.54 M particle-steps/s, 3,540-4,009 active
-#   particles; books exact (0 violations of active + storage = capacity and of entered - left =
-#   change of fluid, 29,849 entered, 29,813 left); inlet depth 0.205 m over the last 20 s
-#   (prescribed 0.20), 71 particles (0.24 % of the inflow) returned at the inlet; discharge at A
-#   0.059 m2/s (0.060 prescribed); profile at A 0.286-0.305 m/s from bed to surface.
-#   Steady in the mean, but the 10 s-window profile at A keeps changing by 2-5 % (never below
-#   2.0 %) over 10 s, so the 1 % criterion of the steady-state tool is never met: the sampling
-#   noise of the bins (frames every 0.5 s, about 10 particles per bin per frame) is above 1 %.
+# Measured (2-core x86-64 VM, one thread, the other core busy; docs/open_boundaries.md 3.3):
+#   200 s in 700,400 steps, 1,399 s wall (23.3 min), 1.84 M particle-steps/s, 3,665 active
+#   particles on average; books exact (0 violations of active + storage = capacity and of
+#   entered - left = change of fluid; 29,850 entered, 29,786 left); inlet depth 0.207 m over the
+#   last 20 s (prescribed 0.20), 50 particles (0.17 % of the inflow) returned at the inlet;
+#   discharge at A 0.0597 m2/s (0.060 prescribed); profile at A 0.286-0.295 m/s from bed to surface.
+#   Steady by the 1 % over 10 s test (probe Aw, the partly filled surface bin left out) first at
+#   51 s (about 6 min wall), but it does not hold: later changes over 10 s are 2.4 % (median), up
+#   to 4.9 %, because the flow keeps oscillating (depth-mean velocity at A 0.288-0.300 m/s).
+#     python -m mpsframe.analysis.open_channel steady open_channel_coarse.nc --var profile_Aw_u
 # With the defaults (artificial viscosity 0.1, plain gradient) the same spacing runs with the
 # inlet 0.07 m too deep and 41 % of the inflow thrown back, and fails at 43.9 s; at 0.01 m
 # these settings fail at the outlet in the start-up (1.7 s with alpha 0.02, 2.9 s with 0.04),

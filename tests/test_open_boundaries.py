@@ -410,3 +410,22 @@ def test_steady_time_of_a_relaxing_profile_ignores_the_partly_filled_surface_bin
     assert steady_time(ds, min_fill=0.0)[0] is None or steady_time(ds, min_fill=0.0)[0] > exact
     rep = steady_report(ds)
     assert rep["held_fraction"] == 1.0 and rep["max_change_after"] < 0.01
+
+
+def test_profile_chart_since_averages_the_frames(tmp_path):
+    import xarray as xr
+
+    from mpsframe.analysis.open_channel import main, profile_curve
+
+    t = np.arange(0.0, 3.01, 0.5)
+    z = np.array([0.01, 0.03])
+    now = np.stack([np.array([ti, 2 * ti]) for ti in t])
+    now[-1, 1] = np.nan  # a bin empty in one frame is left out of its mean
+    ds = xr.Dataset({"profile_u": (("time", "profile_z"), np.full(now.shape, 7.0)), "profile_u_now": (("time", "profile_z"), now)},
+                    coords={"time": t, "profile_z": z})
+    np.testing.assert_allclose(profile_curve(ds, "profile_u"), [7.0, 7.0])
+    np.testing.assert_allclose(profile_curve(ds, "profile_u", since=1.0), [2.25, 2 * 2.0])
+    path = tmp_path / "p.nc"
+    ds.to_netcdf(path)
+    assert main(["plot", str(path), "--out", str(tmp_path / "p.png"), "--since", "1.0", "--ylim", "0", "0.04"]) == 0
+    assert (tmp_path / "p.png").stat().st_size > 1000

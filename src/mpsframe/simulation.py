@@ -368,7 +368,10 @@ class Simulation:
         corrected (the shift of one step is a small fraction of a spacing)."""
         sh, st, nl = self.config.stabilisation.shifting, self.state, self.nl
         beta = sh.surface_threshold * self.n0
-        diffusivity = sh.coefficient * self.l0 * float(integrate.max_speed(st.velocity, self.fluid_idx)) * dt
+        umax = getattr(self, "umax", None)  # the largest fluid speed of this step's dt choice (compute_dt)
+        if umax is None:
+            umax = float(integrate.max_speed(st.velocity, self.fluid_idx))
+        diffusivity = sh.coefficient * self.l0 * umax * dt
         self.ops.particle_shift(st.position, st.kind, st.number_density, nl.start, nl.short_end, nl.index, self.fluid_idx,
                                 self.re, self.n0, diffusivity, beta, sh.max_shift * self.l0, self.period, self.shift)
         moved = integrate.displace(st.position, self.shift, self.fluid_idx) / self.l0

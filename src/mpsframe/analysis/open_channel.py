@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
 import numpy as np
 
@@ -153,12 +154,27 @@ def laminar_report(path, depth=None, station=None) -> dict:
     return out
 
 
-def plot_profiles(paths, out, labels=None, prefixes=None, title=None, time=None, hlines=(), curve_labels=None):
+def profile_curve(ds, var, frame=-1, since=None) -> np.ndarray:
+    """The profile ``var`` (a probe's window mean) at ``frame``, or with ``since`` the
+    mean of its per-frame values (``<prefix>_u_now``) over the frames after ``since`` [s]."""
+    if since is None:
+        return ds[var].values[frame]
+    now = ds[var[:-2] + "_u_now"].values
+    with warnings.catch_warnings():  # bins empty in every frame stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(now[ds["time"].values > since], axis=0)
+
+
+def plot_profiles(paths, out, labels=None, prefixes=None, title=None, time=None, hlines=(), curve_labels=None,
+                  since=None, ylim=None):
     """Chart of velocity profiles (u against height) from one or more runs.
 
     ``prefixes``: probe prefixes to draw (default every ``profile*_u`` variable);
     ``time``: the frame nearest this time (default the last); ``hlines``: heights
-    to mark (e.g. a sheet's lower face); ``curve_labels``: one label per curve.
+    to mark (e.g. a sheet's lower face); ``curve_labels``: one label per curve;
+    ``since``: draw the mean of the per-frame profiles (``_u_now``) over the frames
+    after this time instead of the probe's window mean (runs of different lengths
+    then average the same span of flow); ``ylim``: the height range drawn.
     """
     import matplotlib
 
@@ -179,11 +195,13 @@ def plot_profiles(paths, out, labels=None, prefixes=None, title=None, time=None,
             lab = (labels[n] + ": " if labels else "") + lab.strip()
             if curve_labels:
                 lab = curve_labels.pop(0)
-            ax.plot(ds[v].values[i], ds[zname].values, marker=".", label=lab)
+            ax.plot(profile_curve(ds, v, i, since), ds[zname].values, marker=".", label=lab)
         t = float(ds["time"].values[i])
     ax.axvline(0.0, color="0.6", lw=0.8)
     for h in hlines:
         ax.axhline(h, color="0.3", lw=0.8, ls="--")
+    if ylim:
+        ax.set_ylim(*ylim)
     ax.set_xlabel("streamwise velocity u [m/s]")
     ax.set_ylabel("height above bed z [m]")
     ax.set_title(title or f"velocity profiles at t = {t:.3g} s")
@@ -214,6 +232,8 @@ def main(argv=None) -> int:
     a.add_argument("--prefix", action="append", help="probe prefix to draw (repeatable), e.g. profile_le002")
     a.add_argument("--label", action="append", help="label of each curve, in order (repeatable)")
     a.add_argument("--hline", action="append", type=float, default=[], help="height to mark [m] (repeatable)")
+    a.add_argument("--since", type=float, help="mean of the per-frame profiles after this time [s] instead of the window mean")
+    a.add_argument("--ylim", type=float, nargs=2, help="height range to draw [m]")
     args = p.parse_args(argv)
     if args.cmd == "laminar":
         print(json.dumps(laminar_report(args.path), indent=1))
@@ -227,7 +247,8 @@ def main(argv=None) -> int:
         print(json.dumps(steady_report(xr.load_dataset(args.path), args.var, args.change, args.over, args.min_fill)))
     else:
         plot_profiles(args.paths, args.out, time=args.time, title=args.title, prefixes=args.prefix,
-                      hlines=args.hline, curve_labels=list(args.label) if args.label else None)
+                      hlines=args.hline, curve_labels=list(args.label) if args.label else None, since=args.since,
+                      ylim=args.ylim)
         print(args.out)
     return 0
 
