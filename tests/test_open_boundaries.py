@@ -327,7 +327,7 @@ def test_ice_sheet_scene_builds_a_fixed_sheet():
     _steps(sim, 20, lambda s: s.storage_pool.check_invariants())
 
 
-@pytest.mark.parametrize("name", ["open_channel.yaml", "open_channel_coarse.yaml", "ice_sheet.yaml", "ice_sheet_short.yaml",
+@pytest.mark.parametrize("name", ["open_channel.yaml", "open_channel_coarse.yaml", "ice_sheet.yaml", "ice_sheet_short.yaml", "ice_sheet_fine.yaml",
                                   "laminar_channel.yaml"])
 def test_shipped_configs_validate(name):
     cfg = load_config(ROOT / "configs" / name, [("output.progress", False)])
