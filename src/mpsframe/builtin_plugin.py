@@ -59,7 +59,7 @@ def mpsframe_frame_written(simulation, frame):
     """Tell components that keep per-frame statistics (``frame_written(sim)``, e.g.
     the ppe solver's CG iteration counts) that a frame was written, so that each
     frame reports the steps since the previous one."""
-    for comp in (simulation.pressure_solver, simulation.viscosity, *simulation.boundaries):
+    for comp in (simulation.pressure_solver, simulation.viscosity, *simulation.boundaries, *simulation.stabilisers):
         cb = getattr(comp, "frame_written", None)
         if cb is not None:
             cb(simulation)

@@ -15,6 +15,7 @@ from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
 from mpsframe.plugins import get_registry
+from mpsframe.shifting import ParticleShifting
 from mpsframe.state import FLUID, STORAGE, WALL
 
 GRADIENT_FORMS = {"difference": 0, "symmetric": 1}
@@ -183,10 +184,11 @@ class Simulation:
             self.dt_max = min(self.dt_max, self.pressure_solver.default_dt_max(self))
         self.grad = np.zeros((st.capacity, self.dim))
         self.acc = np.zeros((st.capacity, self.dim))
-        self.shift = None
+        self.umax = None  # the largest fluid speed, set by compute_dt
+        #: stabilisers applied after the position correction (each may keep per-frame statistics)
+        self.stabilisers = []
         if config.stabilisation.shifting.enabled:
-            self.shift = np.zeros((st.capacity, self.dim))
-            self.stats["shift_max"] = 0.0
+            self.stabilisers.append(ParticleShifting(config.stabilisation.shifting, self))
         # per-particle output variables: the config's plus those components add
         # (``output_variables``, e.g. the effective viscosity of a non-Newtonian model)
         self.output_variables = list(config.output.variables)
@@ -355,27 +357,12 @@ class Simulation:
         col = self.config.stabilisation.collision
         if col.enabled:
             self.ops.collision(pos, vel, st.kind, nl.start, nl.index, fl, col.distance * self.l0, col.restitution, dt, self.period)
-        if stab.shifting.enabled:
-            self._shift(dt)
+        for stabiliser in self.stabilisers:
+            stabiliser.apply(self, dt)
         for b in self.boundaries:
             b.after_positions(self)
         self.time += dt
         self.steps += 1
-
-    def _shift(self, dt: float) -> None:
-        """Fickian particle shift of the fluid (``stabilisation.shifting``), with the
-        number density n* of this step as the concentration; velocities are not
-        corrected (the shift of one step is a small fraction of a spacing)."""
-        sh, st, nl = self.config.stabilisation.shifting, self.state, self.nl
-        beta = sh.surface_threshold * self.n0
-        umax = getattr(self, "umax", None)  # the largest fluid speed of this step's dt choice (compute_dt)
-        if umax is None:
-            umax = float(integrate.max_speed(st.velocity, self.fluid_idx))
-        diffusivity = sh.coefficient * self.l0 * umax * dt
-        self.ops.particle_shift(st.position, st.kind, st.number_density, nl.start, nl.short_end, nl.index, self.fluid_idx,
-                                self.re, self.n0, diffusivity, beta, sh.max_shift * self.l0, self.period, self.shift)
-        moved = integrate.displace(st.position, self.shift, self.fluid_idx) / self.l0
-        self.stats["shift_max"] = max(self.stats["shift_max"], moved)
 
     def check(self) -> None:
         """Raise :class:`NumericalFailure` on NaN/Inf, a particle through a wall or out
@@ -415,10 +402,10 @@ class Simulation:
         return out
 
     def step_variables(self) -> dict:
-        """Per-frame scalars beyond dt, dt_limit and step: the pressure solver's and the shifting's."""
-        out = dict(getattr(self.pressure_solver, "step_variables", lambda: {})())
-        if self.config.stabilisation.shifting.enabled:
-            out["shift_max"] = ((), "f8", {"units": "1", "long_name": "largest particle shift of one step since the last frame [spacings]"})
+        """Per-frame scalars beyond dt, dt_limit and step: those of the pressure solver and the stabilisers."""
+        out = {}
+        for comp in (self.pressure_solver, *self.stabilisers):
+            out.update(getattr(comp, "step_variables", lambda: {})())
         return out
 
     def step_values(self) -> dict:
@@ -489,8 +476,6 @@ class Simulation:
                 if self.time >= next_out - 1e-9 * every:
                     self.check()
                     writer.write_frame(self, self.probe_values(), self.step_values())
-                    if "shift_max" in self.stats:
-                        self.stats["shift_max"] = 0.0
                     hook.mpsframe_frame_written(simulation=self, frame=writer.frames - 1)
                     next_out = advance_output_time(next_out, every, end)
                 if bar is not None:
