@@ -35,6 +35,8 @@ nav:
       - Kernels: components/kernel.md
       - Pressure solvers: components/pressure.md
       - Viscosity models: components/viscosity.md
+      - Pressure-gradient forms: components/gradient.md
+      - Stabilisers: components/stabiliser.md
       - Boundary handlers: components/boundary.md
       - Scenes: components/scene.md
       - Probes: components/probe.md

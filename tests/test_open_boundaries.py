@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mpsframe.boundaries.storage import pool_of
 from mpsframe.config import ConfigError, load_config
 from mpsframe.simulation import NumericalFailure, Simulation
 
@@ -45,7 +46,7 @@ def _steps(sim, n, check=None):
 
 def test_pool_invariant_at_every_step():
     sim = _sim()
-    pool = sim.storage_pool
+    pool = pool_of(sim)
     cap = sim.state.capacity
     seen = {"entered": 0, "left": 0}
 
@@ -94,7 +95,7 @@ def test_inflow_mass_flux_exact_on_average():
     t = sim.time
     F = t * t / (2 * T) if t < T else t - T / 2
     expected = inflow.u_rows.sum() * F / l0
-    entered = sim.storage_pool.entered_by["inflow"]
+    entered = pool_of(sim).entered_by["inflow"]
     assert entered + inflow.remainder.sum() == pytest.approx(expected, rel=1e-12)
     assert abs(entered - expected) < inflow.rows.size  # within one particle per row
     assert np.allclose(inflow.remainder, inflow.offset, atol=1e-9)  # nothing held back: no backlog
@@ -132,7 +133,7 @@ def test_inflow_entering_particles_take_velocity_and_hydrostatic_pressure():
 def test_outflow_returns_particles_to_the_pool():
     sim = _sim()
     out = next(b for b in sim.boundaries if b.name == "outflow")
-    pool = sim.storage_pool
+    pool = pool_of(sim)
     free0 = pool.n_free
     L = sim.layout.info["open_channel"]["length"]
 
@@ -171,9 +172,9 @@ def test_outflow_ghosts_never_march_upstream():
 
 def test_fixed_outflow_scheme_returns_particles():
     sim = _sim(**{"boundaries.outflow.scheme": "fixed", "boundaries.outflow.ghost_velocity": "zero"})
-    _steps(sim, 300, lambda s: s.storage_pool.check_invariants())
+    _steps(sim, 300, lambda s: pool_of(s).check_invariants())
     L = sim.layout.info["open_channel"]["length"]
-    assert sim.storage_pool.left_by.get("outflow", 0) > 0
+    assert pool_of(sim).left_by.get("outflow", 0) > 0
     assert np.all(sim.state.position[sim.fluid_idx, 0] < L - 0.5 * sim.l0)
 
 
@@ -192,7 +193,7 @@ def test_pool_running_dry_stops_with_a_diagnostic(tmp_path):
     ds = xr.load_dataset(tmp_path / "dry.nc")
     assert ds.attrs["status"].startswith("failed: storage pool ran dry")
     # nothing was dropped: the run stopped at the first entry it could not make
-    assert sim.storage_pool.n_free < 10 and sim.steps < 200
+    assert pool_of(sim).n_free < 10 and sim.steps < 200
 
 
 def test_pool_dry_cli_exit_3(tmp_path, capsys):
@@ -217,7 +218,7 @@ def test_storage_auto_size():
     rate = inflow.u_rows.sum() / sim.l0
     horizon = geo["length"] / (geo["discharge"] / geo["depth"])
     assert geo["storage_slots"] == storage_size(rate, horizon, 1.5, 2 * inflow.rows.size)
-    assert sim.storage_pool.initial_free == geo["storage_slots"]
+    assert pool_of(sim).initial_free == geo["storage_slots"]
 
 
 def test_profiles():
@@ -257,8 +258,8 @@ def test_regime_assignment():
                                                       ("known_velocity", "known_velocity")])
 def test_other_modes_run_and_keep_the_books(inflow_mode, outflow_mode):
     sim = _sim(**{"boundaries.inflow.mode": inflow_mode, "boundaries.outflow.mode": outflow_mode})
-    _steps(sim, 300, lambda s: s.storage_pool.check_invariants())
-    pool = sim.storage_pool
+    _steps(sim, 300, lambda s: pool_of(s).check_invariants())
+    pool = pool_of(sim)
     assert pool.entered > 0 and pool.left > 0
     assert np.all(np.isfinite(sim.state.position[sim.fluid_idx]))
 
@@ -324,7 +325,7 @@ def test_ice_sheet_scene_builds_a_fixed_sheet():
     # fluid right below the sheet: the top fluid row under it is half a spacing below the lower face
     under = (st.kind == 0) & (x > sheet["x"]) & (x < sheet["x"] + sheet["length"])
     assert y[under].max() < sheet["bottom"]
-    _steps(sim, 20, lambda s: s.storage_pool.check_invariants())
+    _steps(sim, 20, lambda s: pool_of(s).check_invariants())
 
 
 @pytest.mark.parametrize("name", ["open_channel.yaml", "open_channel_coarse.yaml", "ice_sheet.yaml", "ice_sheet_short.yaml", "ice_sheet_fine.yaml",
@@ -350,7 +351,7 @@ def test_restart_continues_the_books(tmp_path):
     assert cont.steps == full.steps
     assert np.array_equal(cont.state.kind, full.state.kind)
     assert np.allclose(cont.state.position, full.state.position, atol=1e-12)
-    assert cont.storage_pool.entered == full.storage_pool.entered and cont.storage_pool.left == full.storage_pool.left
+    assert pool_of(cont).entered == pool_of(full).entered and pool_of(cont).left == pool_of(full).left
 
 
 def test_inflow_ghost_pressure_from_the_measured_depth(tmp_path):

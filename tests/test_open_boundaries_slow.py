@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mpsframe.boundaries.storage import pool_of
 from mpsframe.config import load_config
 from mpsframe.simulation import Simulation
 
@@ -47,7 +48,7 @@ def test_long_run_mass_balance_and_bounded_count():
     """21 flow-through times (L / U = 2 s each) at 5 rows; every step checked."""
     over = [("scene.spacing", 0.02), ("time.end", 42.0), ("output.progress", False)]
     sim = Simulation(load_config(LAMINAR, over))
-    pool = sim.storage_pool
+    pool = pool_of(sim)
     cap = sim.state.capacity
     fluid = []
     while sim.time < 42.0 - 1e-9:

@@ -24,17 +24,21 @@ def test_inviscid_run_never_calls_viscous_pass(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(sim.ops, "viscous_acceleration", lambda *a: calls.append(1))
     sim.run(path=tmp_path / "inv.nc", progress=False)
-    assert sim.steps > 0 and calls == [] and sim.counters["viscosity_passes"] == 0
+    assert sim.steps > 0 and calls == []
+    assert "forces" in sim.plan.stages() and all(f.owner != "viscosity none" for f in sim.plan.functions)
 
 
-def test_viscous_run_calls_viscous_pass(tmp_path):
+def test_viscous_run_calls_viscous_pass(tmp_path, monkeypatch):
     sim = _sim(**{"time.end": 0.005})
+    calls = []
+    fused = sim.ops.viscous_artificial_acceleration
+    monkeypatch.setattr(sim.ops, "viscous_artificial_acceleration", lambda *a: (calls.append(1), fused(*a)))
     sim.run(path=tmp_path / "v.nc", progress=False)
-    assert sim.counters["viscosity_passes"] == sim.steps
+    assert len(calls) == sim.steps
 
 
 def test_no_optional_arrays_for_newtonian_2d():
     sim = _sim()
     assert sim.state.extra == {}
     assert sim.state.position.shape[1] == 2
-    assert sim.gradient_form == 0  # difference form: p_hat is computed inside the gradient pass
+    assert sim.gradient.name == "difference"  # p_hat is computed inside the gradient pass

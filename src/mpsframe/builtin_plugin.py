@@ -24,7 +24,17 @@ def mpsframe_register(registry):
     registry.add("scene", Hydrostatic)
     registry.add("probe", FrontProbe)
     registry.add("probe", TankProbe)
-    # rheology (issue 4): non-Newtonian models, periodic boundary, plane channel, probes
+    # stabilisers and pressure-gradient forms
+    from mpsframe.stabilisation.artificial_viscosity import ArtificialViscosity
+    from mpsframe.stabilisation.collision import Collision
+    from mpsframe.stabilisation.gradient import CorrectedGradient, DifferenceGradient, SymmetricGradient
+    from mpsframe.stabilisation.shifting import ParticleShifting
+
+    for g in (DifferenceGradient, CorrectedGradient, SymmetricGradient):
+        registry.add("gradient", g)
+    for s in (ArtificialViscosity, Collision, ParticleShifting):
+        registry.add("stabiliser", s)
+    # rheology: non-Newtonian models, periodic boundary, plane channel, probes
     from mpsframe.boundaries.periodic import PeriodicBoundary
     from mpsframe.probes.rheology import ChannelProfileProbe, RunoutProbe
     from mpsframe.scenes.channel import Channel
@@ -36,7 +46,7 @@ def mpsframe_register(registry):
     registry.add("scene", Channel)
     registry.add("probe", RunoutProbe)
     registry.add("probe", ChannelProfileProbe)
-    # open boundaries (issue 5): inflow, outflow, storage pool, open-channel scenes and probes
+    # open boundaries: inflow, outflow, storage pool, open-channel scenes and probes
     from mpsframe.boundaries.open import InflowBoundary, OutflowBoundary
     from mpsframe.probes.open_channel import DischargeProbe, FreeSurfaceProbe, VelocityProfileProbe
     from mpsframe.scenes.open_channel import IceSheet, OpenChannel
@@ -52,14 +62,3 @@ def mpsframe_register(registry):
 
     for m in BUILTIN_METRICS:
         registry.add("metric", m)
-
-
-@hookimpl
-def mpsframe_frame_written(simulation, frame):
-    """Tell components that keep per-frame statistics (``frame_written(sim)``, e.g.
-    the ppe solver's CG iteration counts) that a frame was written, so that each
-    frame reports the steps since the previous one."""
-    for comp in (simulation.pressure_solver, simulation.viscosity, *simulation.boundaries, *simulation.stabilisers):
-        cb = getattr(comp, "frame_written", None)
-        if cb is not None:
-            cb(simulation)

@@ -25,17 +25,16 @@ COMMAND_MODULES: list[str] = [
 
 
 def _cmd_run(args) -> int:
-    from mpsframe.config import ConfigError, load_config
-    from mpsframe.simulation import NumericalFailure, Simulation
+    from mpsframe.config import load_config
+    from mpsframe.errors import ConfigError, NumericalFailure, RestartError
+    from mpsframe.simulation import Simulation, restart_simulation
 
     overrides = list(args.set or [])
     if args.out:
         overrides.append(("output.path", args.out))
-    restart = getattr(args, "restart", None)
+    restart = args.restart
     try:
         if restart:  # continue a run; without --out append to its file (mpsframe.io.restart)
-            from mpsframe.io.restart import RestartError, restart_simulation
-
             try:
                 cfg, sim = restart_simulation(restart, args.config, overrides + ([] if args.out else [("output.path", restart)]))
             except RestartError as exc:
@@ -47,6 +46,9 @@ def _cmd_run(args) -> int:
     except ConfigError as exc:
         print(f"mpsframe: invalid config: {exc}", file=sys.stderr)
         return EXIT_CONFIG
+    if args.explain:
+        print(sim.explain())
+        return EXIT_OK
     progress = cfg.output.progress and not args.quiet
     try:
         res = sim.run(progress=progress)
@@ -97,6 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue the run saved in OUT.nc from its last complete frame (config: CONFIG if given, "
                         "else the file's own); appends to OUT.nc unless --out names a new file")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--explain", action="store_true",
+                   help="print the step plan (stage, component, what it computes, reads, writes) and exit without running")
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("plugins", help="list registered components by kind, with their origin")
     p.set_defaults(func=_cmd_plugins)

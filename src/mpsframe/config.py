@@ -15,19 +15,25 @@ from __future__ import annotations
 import copy
 import json
 from pathlib import Path
-from typing import Any, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from mpsframe.plugins import UnknownComponentError, get_registry
+from mpsframe.errors import ConfigError, UnknownComponentError
+from mpsframe.fractional_step import FractionalStep
+from mpsframe.plugins import get_registry
+from mpsframe.stabilisation.collision import CollisionParams
+from mpsframe.stabilisation.shifting import ShiftingParams
 
 SELECTORS = {"scene": ("scene", "name", "dam_break"), "kernel": ("kernel", "name", "spiky"),
              "pressure": ("pressure", "solver", "eos"), "viscosity": ("viscosity", "model", "newtonian")}
 
 
-class ConfigError(ValueError):
-    """A config problem, reported as one line naming the dotted key."""
+#: top-level lists of components, each entry ``{name: ..., <params>}``
+LISTS = {"probes": "probe", "stabilisers": "stabiliser"}
+#: stabilisers that the ``stabilisation`` section switches on by its older keys
+LEGACY_STABILISERS = ("artificial_viscosity", "collision", "shifting")
 
 
 class FluidParams(BaseModel):
@@ -49,50 +55,39 @@ class OutputParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
     path: str = Field("out.nc", description="netCDF output file")
     every: float = Field(0.01, gt=0, description="output interval [s of simulated time]")
-    variables: list[Literal["position", "velocity", "pressure", "number_density", "kind", "viscosity"]] = Field(
+    variables: list[str] = Field(
         default_factory=lambda: ["position", "velocity", "pressure", "number_density", "kind"],
-        description="per-particle variables to write",
+        description="per-particle variables to write: those the chosen components declare (mpsframe plugins lists them)",
     )
     progress: bool = Field(True, description="show a progress bar on stderr")
 
 
-class CollisionParams(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class CollisionSection(CollisionParams):
     enabled: bool = Field(False, description="pairwise collision of Koshizuka et al. (off by default)")
-    distance: float = Field(0.5, gt=0, le=1.0, description="collision distance [multiples of spacing]")
-    restitution: float = Field(0.2, ge=0, le=1.0, description="coefficient of restitution e")
 
 
-class ShiftingParams(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class ShiftingSection(ShiftingParams):
     enabled: bool = Field(False, description="Fickian particle shifting after each step (off by default)")
-    coefficient: float = Field(
-        2.0, gt=0, le=10.0,
-        description="A in dr_i = -A l0 |u|max dt <grad C>_i, i.e. A l0^2 CFL Ma with CFL = c0 dt/l0 and Ma = |u|max/c0 "
-                    "(Skillen et al. 2013; Jandaghian & Shakibaeinia 2020: A = 2, range 1-6)")
-    surface_threshold: float = Field(
-        0.97, gt=0, le=1.0,
-        description="particles with n* < this x n0 shift only tangentially to the free surface (Lind et al. 2012)")
-    max_shift: float = Field(0.1, gt=0, le=0.5, description="largest shift of one step [spacings]")
 
 
 class StabilisationParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    gradient: Literal["difference", "symmetric"] = Field(
+    gradient: str = Field(
         "difference",
-        description="pressure-gradient numerator: difference p_j - p_hat_i (Koshizuka et al. 1998) or symmetric p_i + p_j (Oochi et al. 2010)",
+        description="pressure-gradient form (a registered gradient component): difference p_j - p_hat_i (Koshizuka et al. 1998), "
+                    "corrected (difference with the corrective matrix of Khayyer & Gotoh 2011) or symmetric p_i + p_j (Oochi et al. 2010)",
     )
     gradient_correction: bool = Field(
         False,
-        description="difference gradient with the corrective matrix of Khayyer & Gotoh (2011): exact for linear fields in truncated (free-surface) neighbourhoods")
+        description="older spelling of gradient: corrected (the difference gradient with the corrective matrix of Khayyer & Gotoh 2011)")
     correction_min_det: float = Field(
         0.3, gt=0, lt=1,
         description="corrective matrix used only where det(A_i) > this x (n0/d)^d; the plain d/n0 normalisation elsewhere (scattered particles)")
-    collision: CollisionParams = Field(default_factory=CollisionParams)
+    collision: CollisionSection = Field(default_factory=CollisionSection)
     artificial_viscosity: float = Field(
         0.1, ge=0, le=1.0,
         description="alpha of Monaghan's artificial viscosity (MPS form; acoustic damping; 0 = off)")
-    shifting: ShiftingParams = Field(default_factory=ShiftingParams)
+    shifting: ShiftingSection = Field(default_factory=ShiftingSection)
 
 
 class ChecksParams(BaseModel):
@@ -114,8 +109,6 @@ def _component_section(kind: str, selector: str, registry):
         members.append(model)
     if len(members) == 1:
         return members[0]
-    from typing import Annotated
-
     return Annotated[Union[tuple(members)], Field(discriminator=selector)]
 
 
@@ -127,15 +120,12 @@ def build_model(registry=None):
         fields[key] = (_component_section(kind, selector, registry), ...)
     bparams = {e.name: (Optional[e.component.Params], None) for e in registry.entries("boundary")}
     Boundaries = create_model("Boundaries", __config__=ConfigDict(extra="forbid"), **bparams)
-    probe_models = [
-        create_model(f"Probe_{e.name}", __base__=e.component.Params, name=(Literal[e.name], e.name))
-        for e in registry.entries("probe")
-    ]
-    from typing import Annotated
-
-    if probe_models:
-        ProbeUnion = Annotated[Union[tuple(probe_models)], Field(discriminator="name")] if len(probe_models) > 1 else probe_models[0]
-        fields["probes"] = (Optional[list[ProbeUnion]], None)
+    for key, kind in LISTS.items():
+        models = [create_model(f"{kind.capitalize()}_{e.name}", __base__=e.component.Params, name=(Literal[e.name], e.name))
+                  for e in registry.entries(kind)]
+        if models:
+            union = Annotated[Union[tuple(models)], Field(discriminator="name")] if len(models) > 1 else models[0]
+            fields[key] = (Optional[list[union]], None)
     fields.update(
         fluid=(FluidParams, Field(default_factory=FluidParams)),
         time=(TimeParams, Field(default_factory=TimeParams)),
@@ -189,7 +179,7 @@ def _dotted(loc, raw: dict) -> str:
         kind, selector, _ = SELECTORS[parts[0]]
         if parts[1] == str((raw.get(parts[0]) or {}).get(selector)):
             parts.pop(1)
-    if len(parts) >= 3 and parts[0] == "probes":
+    if len(parts) >= 3 and parts[0] in LISTS:
         parts.pop(2)
     return ".".join(parts)
 
@@ -251,16 +241,94 @@ def validate_config(raw: dict, registry=None):
             raise ConfigError(
                 f"{key}.{selector}: given {json.dumps(section[selector], default=str)}; registered {kind} components: {', '.join(exc.known)}"
             ) from None
-    for i, probe in enumerate(raw.get("probes") or []):
-        if isinstance(probe, dict) and probe.get("name") not in registry.names("probe"):
-            raise ConfigError(
-                f"probes.{i}.name: given {json.dumps(probe.get('name'))}; registered probes: {', '.join(registry.names('probe'))}"
-            )
+    for key, kind in LISTS.items():
+        items = raw.get(key)
+        if items is not None and not isinstance(items, list):
+            raise ConfigError(f"{key}: given {json.dumps(items, default=str)}; expected a list of {{name: ..., <params>}}")
+        for i, item in enumerate(items or []):
+            if not isinstance(item, dict) or item.get("name") not in registry.names(kind):
+                given = item.get("name") if isinstance(item, dict) else item
+                raise ConfigError(f"{key}.{i}.name: given {json.dumps(given, default=str)}; registered {kind} components: "
+                                  f"{', '.join(registry.names(kind))}")
     model = build_model(registry)
     try:
-        return model.model_validate(raw)
+        cfg = model.model_validate(raw)
     except ValidationError as exc:
         raise ConfigError(_format_validation_error(exc, raw, model, registry)) from None
+    _check_choices(cfg, registry)
+    return cfg
+
+
+def gradient_choice(config) -> str:
+    """The registered gradient form a config chooses (``gradient_correction`` is the older
+    spelling of ``gradient: corrected``)."""
+    stab = config.stabilisation
+    return "corrected" if stab.gradient == "difference" and stab.gradient_correction else stab.gradient
+
+
+def stabiliser_choices(config, registry=None) -> list:
+    """(config key, name, params) of the stabilisers a config chooses, in step order:
+    those of the older ``stabilisation`` keys (artificial viscosity, collision,
+    shifting), then the ``stabilisers`` list."""
+    registry = registry or get_registry()
+    stab = config.stabilisation
+    listed = [s.name for s in (config.stabilisers or [])]
+    out = []
+    if stab.artificial_viscosity > 0.0 and "artificial_viscosity" not in listed:
+        cls = registry.get("stabiliser", "artificial_viscosity")
+        out.append(("stabilisation.artificial_viscosity", cls.name, cls.Params(alpha=stab.artificial_viscosity)))
+    for key in ("collision", "shifting"):
+        section = getattr(stab, key)
+        if section.enabled:
+            cls = registry.get("stabiliser", key)
+            out.append((f"stabilisation.{key}", cls.name, cls.Params(**section.model_dump(exclude={"enabled"}))))
+    for i, item in enumerate(config.stabilisers or []):
+        cls = registry.get("stabiliser", item.name)
+        out.append((f"stabilisers.{i}", item.name, cls.Params(**item.model_dump(exclude={"name"}))))
+    return out
+
+
+def particle_variable_names(config, registry=None) -> list[str]:
+    """The per-particle output variables that the components a config chooses declare."""
+    registry = registry or get_registry()
+    classes = [FractionalStep]
+    for key in ("scene", "pressure", "viscosity"):
+        kind, selector, _ = SELECTORS[key]
+        classes.append(registry.get(kind, getattr(getattr(config, key), selector)))
+    classes.append(registry.get("gradient", gradient_choice(config)))
+    classes += [registry.get("boundary", name) for name in type(config.boundaries).model_fields
+                if getattr(config.boundaries, name) is not None]
+    classes += [registry.get("stabiliser", name) for _, name, _ in stabiliser_choices(config, registry)]
+    classes += [registry.get("probe", p.name) for p in (config.probes or [])]
+    names = []
+    for cls in classes:
+        names += [v.name for v in cls.particle_variables if v.name not in names]
+    return names
+
+
+def _check_choices(cfg, registry) -> None:
+    """The checks that need the registry after the schema: component names in free
+    string keys, one spelling per stabiliser, output variables someone declares."""
+    stab = cfg.stabilisation
+    grads = registry.names("gradient")
+    if stab.gradient not in grads:
+        raise ConfigError(f"stabilisation.gradient: given {json.dumps(stab.gradient)}; registered gradient components: {', '.join(grads)}")
+    if stab.gradient_correction and stab.gradient != "difference":
+        raise ConfigError(f"stabilisation.gradient_correction: given true with stabilisation.gradient {json.dumps(stab.gradient)}; "
+                          "the corrective matrix applies to the difference form only: use gradient: corrected")
+    listed = [s.name for s in (cfg.stabilisers or [])]
+    for name in LEGACY_STABILISERS:
+        if listed.count(name) > 1:
+            raise ConfigError(f"stabilisers: given {name!r} {listed.count(name)} times; list each stabiliser once")
+        legacy = getattr(stab, name)
+        on = (name in stab.model_fields_set and legacy > 0) if name == "artificial_viscosity" else legacy.enabled
+        if name in listed and on:
+            raise ConfigError(f"stabilisation.{name}: given {json.dumps(legacy if name == 'artificial_viscosity' else True)} "
+                              f"and {name!r} in stabilisers; choose it in one place")
+    allowed = particle_variable_names(cfg, registry)
+    for i, name in enumerate(cfg.output.variables):
+        if name not in allowed:
+            raise ConfigError(f"output.variables.{i}: given {json.dumps(name)}; allowed with the chosen components: {', '.join(allowed)}")
 
 
 def load_yaml(path) -> dict:
@@ -297,3 +365,31 @@ def default_raw() -> dict:
 
 def json_schema(registry=None) -> dict:
     return build_model(registry).model_json_schema()
+
+
+#: config keys that may change at a restart without a warning
+RESTART_FREE_KEYS = ("time.end", "time.max_steps", "output.", "derived.")
+
+
+def _flatten(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def config_differences(old: dict, new: dict) -> list[str]:
+    """Dotted keys whose values differ between two resolved configs, apart from
+    those a continuation may change freely (end time, output settings)."""
+    a, b = _flatten(old), _flatten(new)
+    out = []
+    for key in sorted(set(a) | set(b)):
+        if any(key == f or (f.endswith(".") and key.startswith(f)) for f in RESTART_FREE_KEYS):
+            continue
+        if a.get(key) != b.get(key):
+            out.append(f"{key}: {json.dumps(a.get(key))} -> {json.dumps(b.get(key))}")
+    return out

@@ -8,6 +8,7 @@ already taken, produces a warning naming it, and the rest still loads.
 
 from __future__ import annotations
 
+import importlib
 import warnings
 from dataclasses import dataclass
 from importlib.metadata import entry_points
@@ -15,18 +16,11 @@ from importlib.metadata import entry_points
 import pluggy
 
 from mpsframe import hookspecs
+from mpsframe.errors import UnknownComponentError
 
-KINDS = ("kernel", "pressure", "viscosity", "boundary", "scene", "probe", "metric")
+KINDS = ("kernel", "pressure", "viscosity", "gradient", "boundary", "scene", "probe", "stabiliser", "metric")
 ENTRY_POINT_GROUP = "mpsframe"
-
-
-class UnknownComponentError(KeyError):
-    def __init__(self, kind, name, known):
-        self.kind, self.name, self.known = kind, name, known
-        super().__init__(f"unknown {kind} {name!r}; registered: {', '.join(known) or '(none)'}")
-
-    def __str__(self):
-        return self.args[0]
+BUILTIN_PLUGIN = "mpsframe.builtin_plugin"
 
 
 @dataclass
@@ -96,10 +90,10 @@ _registry: Registry | None = None
 def _load_entry_points(reg: Registry) -> None:
     eps = entry_points(group=ENTRY_POINT_GROUP)
     # the built-in plugin first, so third parties cannot shadow contract names
-    for ep in sorted(eps, key=lambda e: (e.value != "mpsframe.builtin_plugin", e.name)):
+    for ep in sorted(eps, key=lambda e: (e.value != BUILTIN_PLUGIN, e.name)):
         dist = getattr(ep, "dist", None)
         origin = f"{dist.name} {dist.version}" if dist is not None else ep.value
-        if ep.value == "mpsframe.builtin_plugin":
+        if ep.value == BUILTIN_PLUGIN:
             continue
         try:
             plugin = ep.load()
@@ -117,10 +111,11 @@ def get_registry(reload: bool = False) -> Registry:
     global _registry
     if _registry is None or reload:
         import mpsframe
-        from mpsframe import builtin_plugin
 
         reg = Registry()
-        reg.register_plugin(builtin_plugin, f"mpsframe {mpsframe.__version__}")
+        # the built-in components are a plugin like any other, loaded by module name
+        # (as entry points are): the registry depends on no component module
+        reg.register_plugin(importlib.import_module(BUILTIN_PLUGIN), f"mpsframe {mpsframe.__version__}")
         _load_entry_points(reg)
         _registry = reg
     return _registry

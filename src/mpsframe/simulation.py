@@ -1,42 +1,41 @@
-"""The simulation: builds a run from a config and advances it step by step."""
+"""The simulation: builds a run from a config, plans its step and advances it.
+
+The step is not written here: every component (the fractional step itself,
+the pressure solver, the viscosity model, the gradient form, the boundary
+handlers, the stabilisers) declares the stage functions it contributes, and
+the scheduler (:mod:`mpsframe.scheduler`) orders them into a plan once at
+set-up. ``mpsframe run CONFIG --explain`` prints that plan.
+"""
 
 from __future__ import annotations
 
-import math
+import copy
 import signal
+import sys
 import time as _time
 from dataclasses import dataclass
 
 import numpy as np
 
 from mpsframe import integrate
-from mpsframe.config import ConfigError
+from mpsframe.config import (config_differences, gradient_choice, load_config, parse_override, set_dotted,
+                             stabiliser_choices, validate_config)
+from mpsframe.couplings import Couplings
+from mpsframe.errors import ConfigError, NumericalFailure, RestartError
+from mpsframe.fractional_step import FractionalStep
+from mpsframe.io.netcdf import NetCDFWriter
+from mpsframe.io.restart import file_config, load_restart, open_for_append
 from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
 from mpsframe.plugins import get_registry
-from mpsframe.shifting import ParticleShifting
+from mpsframe.scenes.layout import morton_order, permute_state
+from mpsframe.scheduler import build_plan, explain_plan
+from mpsframe.stages import INITIAL_FIELDS
 from mpsframe.state import FLUID, STORAGE, WALL
+from mpsframe.timestep import LIMITS, advance_output_time
 
-GRADIENT_FORMS = {"difference": 0, "symmetric": 1}
-LIMITS = ("cfl", "acoustic", "viscous", "dt_max", "output_time")
-
-
-def advance_output_time(next_out: float, every: float, end: float) -> float:
-    """The output time after ``next_out``: ``next_out + every``, the last one ``end`` itself.
-
-    :meth:`Simulation.run` and a restart (:mod:`mpsframe.io.restart`) both step the
-    output times with this function, so that a restarted run lands on bit-identical times.
-    """
-    return min(next_out + every, end) if next_out < end else next_out + every
-
-
-class NumericalFailure(RuntimeError):
-    """The run went unstable; ``reason`` is a one-line diagnostic."""
-
-    def __init__(self, reason: str, time: float, step: int):
-        self.reason, self.time, self.step = reason, time, step
-        super().__init__(f"{reason} at step {step}, t={time:.6g} s")
+__all__ = ["Simulation", "RunResult", "NumericalFailure", "run_config", "advance_output_time", "LIMITS"]
 
 
 @dataclass
@@ -60,23 +59,15 @@ class RunResult:
 class Simulation:
     """One MPS run.
 
-    The step (``Simulation.step``), in order::
+    Set-up, in order: the kernel and its lattice constants; the pressure solver,
+    viscosity model and gradient form; the scene's velocity scale U (the sound
+    speed c0 = 10 U unless given); the scene's layout; the boundary handlers, the
+    stabilisers and the probes; each component's ``setup``; the step plan.
+
+    The step (``Simulation.step``) runs the plan; ``mpsframe run --explain``
+    prints it. The time step is::
 
         dt = min(C l0/|u|max, C l0/c0 [acoustic solvers], nu_num l0^2/nu_max, dt_max), clipped to the next output time
-        boundaries.before_step
-        neighbour list: reused while every particle moved < skin/2 since its build (Verlet), else rebuilt
-        a = g + f_body [+ viscosity.add_acceleration] [+ artificial viscosity]   (stages skipped when not chosen;
-            the newtonian model adds the artificial viscosity inside its own neighbour pass)
-        u* = u^n + dt a ;  r* = r^n + dt u*                    (fluid only; seed eq. 3.10)
-        n* = number density at r* (fused with the surface asymmetry when the solver asks for it)
-        pressure.compute                                       (eos: Tait; ppe: Poisson solve)
-        boundaries.after_pressure                              (wall layer, ghosts)
-        <grad p> with p_hat_i inside the same pass (difference form) or p_i + p_j (symmetric)
-        u^{n+1} = u* - (dt/rho) <grad p>;  r^{n+1} = r* + dt (u^{n+1} - u*)   (seed eqs. 3.7, 3.9)
-        collision (optional)
-        particle shifting (optional): r^{n+1} += -A l0 |u|max dt <grad C>   (Lind et al. 2012)
-        boundaries.after_positions
-        t += dt; failure checks every checks.check_every steps; output frame when due
 
     Parameters
     ----------
@@ -106,99 +97,99 @@ class Simulation:
         self.gvec[-1] = -config.fluid.gravity
         self.rho = config.fluid.density
         self.body_force = np.zeros(self.dim)
-        bf = getattr(sc, "body_force", None)
-        if bf:
-            self.body_force[0] = bf
-        self.no_slip = True
-        self.number_density_targets_extra = []
-        self.pressure_targets_extra = []
         self.period = np.zeros(self.dim)
         self.time = 0.0
         self.steps = 0
         self.dt = 0.0
         self.dt_limit = 0
-        self.stats: dict = {}
-        self.counters = {"viscosity_passes": 0, "neighbor_builds": 0}
+        self.counters = {"neighbor_builds": 0}
+        self.restart_info = None  # set by mpsframe.io.restart.load_restart
 
         self.pressure_solver = reg.get("pressure", config.pressure.solver)(config.pressure, config)
         self.viscosity = reg.get("viscosity", config.viscosity.model)(config.viscosity, config)
+        gname = gradient_choice(config)
+        gcls = reg.get("gradient", gname)
+        gfields = config.stabilisation.model_dump(include=set(gcls.Params.model_fields))
+        self.gradient = gcls(gcls.Params(**gfields), config)
         scene = reg.get("scene", sc.name)(sc, config)
-        # the sound speed is needed for a prepared (compressed) initial layout
-        self._preliminary_velocity_scale()
+        #: U [m s-1]: the scene's velocity scale (its rule: e.g. sqrt(2 g H) for a column of height H)
+        self.velocity_scale = float(scene.velocity_scale(self))
+        self.sound_speed = self.pressure_solver.sound_speed_for(self.velocity_scale)
         self.pressure_solver.c0 = self.sound_speed
         try:
             self.layout = scene.build(self)
         except ValueError as exc:
             msg = str(exc)
             raise ConfigError(msg if msg.startswith("scene.") else f"scene: {msg}") from None
-        self.state = self.layout.state
-        if self.layout.velocity_scale != self._u_scale_guess:
-            self._u_scale_guess = self.layout.velocity_scale
-            self._set_sound_speed()
-            self.pressure_solver.c0 = self.sound_speed
-            self.layout = scene.build(self)
-            self.state = self.layout.state
-        self.velocity_scale = self.layout.velocity_scale
-        if getattr(self.layout, "sortable", False):
+        self.state = st = self.layout.state
+        if self.layout.sortable:
             # particles numbered along a Z-order curve: neighbours sit close in memory
-            from mpsframe.scenes.layout import morton_order, permute_state
-
-            permute_state(self.state, morton_order(self.state.position, 2.0 * l0))
+            permute_state(st, morton_order(st.position, 2.0 * l0))
+        self.couplings = Couplings(st.capacity)
 
         # boundaries: those the scene needs, configured by config.boundaries
-        names = list(self.layout.boundaries)
-        for name in type(config.boundaries).model_fields:
-            if getattr(config.boundaries, name) is not None and name not in names:
-                names.append(name)
+        configured = {name: params for name, params in config.boundaries if params is not None}
+        names = list(self.layout.boundaries) + [n for n in configured if n not in self.layout.boundaries]
         self.boundaries = []
         for name in names:
             cls = reg.get("boundary", name)
-            params = getattr(config.boundaries, name, None) or cls.Params()
-            self.boundaries.append(cls(params, config))
+            self.boundaries.append(cls(configured.get(name) or cls.Params(), config))
+        self.stabilisers = []
+        stab_labels = []
+        for key, name, params in stabiliser_choices(config, reg):
+            self.stabilisers.append(reg.get("stabiliser", name)(params, config))
+            stab_labels.append(key)
         probe_cfgs = config.probes if config.probes is not None else [
             reg.get("probe", n).Params() for n in self.layout.probes]
         self.probes = []
         for i, pc in enumerate(probe_cfgs):
-            pname = getattr(pc, "name", None) or self.layout.probes[i]
+            pname = pc.name if config.probes is not None else self.layout.probes[i]
             self.probes.append(reg.get("probe", pname)(pc, config))
 
-        st = self.state
-        for comp in [self.pressure_solver, self.viscosity, *self.boundaries, *self.probes]:
-            for arr, (tail, dtype) in getattr(comp, "state_arrays", {}).items():
+        self.core = FractionalStep(None, config)
+        #: (label, component) of every component of the run, in set-up (and plan) order
+        self.components = [("mps step", self.core), (f"pressure {self.pressure_solver.name}", self.pressure_solver),
+                           (f"viscosity {self.viscosity.name}", self.viscosity), (f"gradient {self.gradient.name}", self.gradient)]
+        self.components += [(f"boundary {b.name}", b) for b in self.boundaries]
+        self.components += [(f"stabiliser {s.name} ({key})", s) for key, s in zip(stab_labels, self.stabilisers)]
+        self.components += [(f"probe {p.name}", p) for p in self.probes]
+        self.couplings.listen([c for _, c in self.components])
+
+        for _, comp in self.components:
+            for arr, (tail, dtype) in comp.state_arrays.items():
                 st.add_array(arr, tail, dtype)
-        self.pressure_solver.setup(self)
-        self.viscosity.setup(self)
+        self.skin = 0.3 * l0  # Verlet skin: list radius re_lap + skin, rebuilt after skin/2 of motion
+        self.grad = np.zeros((st.capacity, self.dim))
+        self.acc = np.zeros((st.capacity, self.dim))
+        self.umax = None  # the largest fluid speed, set by compute_dt
+        self.nl = None
+        self.displacement = 0.0
+        for _, comp in self.components[1:]:
+            comp.setup(self)
         for b in self.boundaries:
-            b.setup(self)
             per = b.period(self)
             if per is not None:
                 self.period = np.maximum(self.period, np.asarray(per, float))
         self.refresh_indices()
-        for p in self.probes:
-            p.setup(self)
-        self.gradient_form = GRADIENT_FORMS[config.stabilisation.gradient]
-        self.skin = 0.3 * l0  # Verlet skin: list radius re_lap + skin, rebuilt after skin/2 of motion
         self.dt_max = config.time.dt_max or l0 / self.velocity_scale
-        if not config.time.dt_max and hasattr(self.pressure_solver, "default_dt_max"):
-            # a solver with a time-step bound of its own (ppe: number-density source) lowers the default
-            self.dt_max = min(self.dt_max, self.pressure_solver.default_dt_max(self))
-        self.grad = np.zeros((st.capacity, self.dim))
-        self.acc = np.zeros((st.capacity, self.dim))
-        self.umax = None  # the largest fluid speed, set by compute_dt
-        #: stabilisers applied after the position correction (each may keep per-frame statistics)
-        self.stabilisers = []
-        if config.stabilisation.shifting.enabled:
-            self.stabilisers.append(ParticleShifting(config.stabilisation.shifting, self))
-        # per-particle output variables: the config's plus those components add
-        # (``output_variables``, e.g. the effective viscosity of a non-Newtonian model)
-        self.output_variables = list(config.output.variables)
-        for comp in [self.pressure_solver, self.viscosity, *self.boundaries, *self.probes]:
-            self.output_variables += [v for v in getattr(comp, "output_variables", ()) if v not in self.output_variables]
+        if not config.time.dt_max:
+            # a component with a time-step bound of its own (ppe: number-density source) lowers the default
+            self.dt_max = min([self.dt_max] + [c.default_dt_max(self) for _, c in self.components])
+        #: the step plan: the stage functions of every component, in order
+        self.plan = build_plan(self.components, self, INITIAL_FIELDS + tuple(st.extra))
+        # per-particle output: the config's choice plus the variables a component always writes
+        chosen = list(config.output.variables)
+        self.particle_outputs = []
+        for _, comp in self.components:
+            for v in comp.particle_variables:
+                if (v.name in chosen or v.always) and v.name not in [o.name for _, o in self.particle_outputs]:
+                    self.particle_outputs.append((comp, v))
+        order = {n: k for k, n in enumerate(chosen)}
+        self.particle_outputs.sort(key=lambda cv: order.get(cv[1].name, len(order)))
+        self.output_variables = [v.name for _, v in self.particle_outputs]
         self.resolved_config = self._resolve()
-        self.nl = None
-        self._displacement = 0.0
         # initial number density (for output and frame 0 diagnostics)
-        self._build_neighbors()
+        self.build_neighbors()
         self.ops.number_density(st.position, self.nl.start, self.nl.short_end, self.nl.index, self.query_idx, self.re, self.period, st.number_density)
 
     @classmethod
@@ -217,26 +208,15 @@ class Simulation:
         path : its netCDF output file
         frame : int, optional; default the file's last complete frame
         """
-        from mpsframe.io.restart import load_restart
-
         sim = cls(config)
         load_restart(sim, path, frame)
         return sim
 
+    def explain(self) -> str:
+        """The step plan: stage, component, what it computes, reads and writes."""
+        return explain_plan(self.plan)
+
     # ------------------------------------------------------------------ set-up
-    def _preliminary_velocity_scale(self):
-        sc = self.config.scene
-        g = self.config.fluid.gravity
-        h = getattr(sc, "column_height", None) or getattr(sc, "water_depth", None) or getattr(sc, "velocity_scale_height", None)
-        self._u_scale_guess = math.sqrt(2 * g * h) if (h and g > 0) else 1.0
-        self._set_sound_speed()
-
-    def _set_sound_speed(self):
-        pc = self.config.pressure
-        c0 = getattr(pc, "sound_speed", None)
-        factor = getattr(pc, "sound_speed_factor", 10.0)
-        self.sound_speed = float(c0) if c0 else factor * self._u_scale_guess
-
     def _resolve(self) -> dict:
         cfg = self.config.model_dump(mode="json")
         if "sound_speed" in cfg["pressure"]:
@@ -248,6 +228,7 @@ class Simulation:
             "velocity_scale": self.velocity_scale, "sound_speed": self.sound_speed,
             "particles": int(self.state.capacity), "fluid_particles": int(self.fluid_idx.size),
             "boundaries": [b.name for b in self.boundaries], "probes": [p.name for p in self.probes],
+            "gradient": self.gradient.name, "stabilisers": [s.name for s in self.stabilisers],
             "kernel_reference": self.kernel.reference,
         }
         cfg["boundaries"] = {b.name: b.params.model_dump(mode="json") for b in self.boundaries}
@@ -264,32 +245,33 @@ class Simulation:
         # particles whose neighbours are needed: fluid and the wall layer, not ghosts
         self.query_mask = (kind == FLUID) | (kind == WALL)
         self.query_idx = np.nonzero(self.query_mask)[0]
-        extra = [a for a in self.number_density_targets_extra if len(a)]
+        extra = [a for a in self.couplings.density_targets if len(a)]
         self.density_targets = np.unique(np.concatenate([self.fluid_idx] + extra)) if extra else self.fluid_idx
-        extra = [a for a in self.pressure_targets_extra if len(a)]
+        extra = [a for a in self.couplings.pressure_targets if len(a)]
         self.pressure_targets = np.unique(np.concatenate([self.fluid_idx] + extra)) if extra else self.fluid_idx
 
-    def _update_neighbors(self):
+    def update_neighbors(self) -> None:
         """Verlet reuse: rebuild the list only when some particle moved more than half
         the skin since the last build (then every pair within re_lap is still listed)."""
         if self.nl is None or self.nl.reference_position.shape != self.state.position.shape:
-            self._build_neighbors()
+            self.build_neighbors()
             return
-        self._displacement = integrate.max_displacement(self.state.position, self.nl.reference_position, self.query_idx,
-                                                        self.period)
-        if self._displacement > 0.5 * self.skin:
-            self._build_neighbors()
+        self.displacement = integrate.max_displacement(self.state.position, self.nl.reference_position, self.query_idx,
+                                                       self.period)
+        if self.displacement > 0.5 * self.skin:
+            self.build_neighbors()
 
     def invalidate_neighbors(self) -> None:
         """Force a rebuild at the next use (call after adding, removing or teleporting particles)."""
         self.nl = None
 
-    def _build_neighbors(self):
+    def build_neighbors(self) -> None:
+        """Build the neighbour list at the current positions."""
         st = self.state
         lo, hi = self.layout.grid_lo, self.layout.grid_hi
         self.nl = build_neighbor_list(st.position, self.active_mask, max(self.re, self.re_lap) + self.skin, lo, hi, self.period,
                                       self.query_mask, short_radius=self.re + self.skin)
-        self._displacement = 0.0  # max displacement since the build, as last measured
+        self.displacement = 0.0  # max displacement since the build, as last measured
         self.counters["neighbor_builds"] += 1
 
     # ------------------------------------------------------------------ step
@@ -307,60 +289,9 @@ class Simulation:
         return cands[k], k
 
     def step(self, dt: float) -> None:
-        st = self.state
-        pos, vel = st.position, st.velocity
-        fl = self.fluid_idx
+        """Advance by ``dt``: run the step plan once."""
         self.dt = dt
-        for b in self.boundaries:
-            b.before_step(self)
-        self._update_neighbors()
-        acc = self.acc
-        integrate.set_body_force(acc, fl, self.gvec + self.body_force)
-        alpha = self.config.stabilisation.artificial_viscosity
-        # a viscosity model that can add the artificial viscosity in its own neighbour pass does
-        fuse = alpha > 0.0 and self.viscosity.needs_pass and self.viscosity.fuses_artificial_viscosity
-        if self.viscosity.needs_pass:
-            if fuse:
-                self.viscosity.add_acceleration(self, acc, artificial_viscosity=alpha)
-            else:
-                self.viscosity.add_acceleration(self, acc)
-            self.counters["viscosity_passes"] += 1
-        if alpha > 0.0 and not fuse:
-            self.ops.artificial_viscosity(pos, vel, st.kind, self.nl.start, self.nl.short_end, self.nl.index, fl, alpha, self.sound_speed,
-                                          self.l0, self.re, self.n0, self.period, acc)
-        moved = integrate.predict(pos, vel, acc, fl, dt)
-        # the prediction moved no particle by more than ``moved``: while the displacement
-        # measured at the start of the step plus ``moved`` stays within half the skin, the
-        # list is still valid and the second displacement scan is skipped (same decision)
-        if self.nl is None or self._displacement + moved > 0.5 * self.skin * (1.0 - 1e-9):
-            self._update_neighbors()
-        nl = self.nl
-        asym = getattr(self.pressure_solver, "asymmetry", None)  # solvers that also want the surface asymmetry
-        if asym is not None:
-            self.ops.number_density_asymmetry(pos, nl.start, nl.short_end, nl.index, self.density_targets, self.re, self.n0, self.l0,
-                                              self.period, st.number_density, asym)
-        else:
-            self.ops.number_density(pos, nl.start, nl.short_end, nl.index, self.density_targets, self.re, self.period, st.number_density)
-        self.pressure_solver.compute(self)
-        for b in self.boundaries:
-            b.after_pressure(self)
-        stab = self.config.stabilisation
-        if self.gradient_form == 0 and stab.gradient_correction:
-            self.ops.pressure_gradient_corrected(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, self.re, self.n0,
-                                                 stab.correction_min_det, self.period, self.grad)
-        elif self.gradient_form == 0:
-            self.ops.pressure_gradient_difference(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, self.re, self.n0, self.period, self.grad)
-        else:
-            self.ops.pressure_gradient(pos, nl.start, nl.short_end, nl.index, fl, st.pressure, st.pressure, self.gradient_form, self.re,
-                                       self.n0, self.period, self.grad)
-        integrate.correct(pos, vel, self.grad, fl, dt, self.rho)
-        col = self.config.stabilisation.collision
-        if col.enabled:
-            self.ops.collision(pos, vel, st.kind, nl.start, nl.index, fl, col.distance * self.l0, col.restitution, dt, self.period)
-        for stabiliser in self.stabilisers:
-            stabiliser.apply(self, dt)
-        for b in self.boundaries:
-            b.after_positions(self)
+        self.plan.run(self)
         self.time += dt
         self.steps += 1
 
@@ -385,33 +316,10 @@ class Simulation:
         raise NumericalFailure(reason, self.time, self.steps)
 
     # ------------------------------------------------------------------ output
-    def probe_values(self) -> dict:
-        vals = {}
-        for b in self.boundaries:  # a boundary handler may report per-frame values (e.g. mass accounting)
-            vals.update(getattr(b, "sample", lambda sim: {})(self))
-        for p in self.probes:
-            vals.update(p.sample(self))
-        return vals
-
-    def probe_variables(self) -> dict:
-        out = {}
-        for b in self.boundaries:
-            out.update(getattr(b, "variables", lambda sim: {})(self))
-        for p in self.probes:
-            out.update(p.variables(self))
-        return out
-
-    def step_variables(self) -> dict:
-        """Per-frame scalars beyond dt, dt_limit and step: those of the pressure solver and the stabilisers."""
-        out = {}
-        for comp in (self.pressure_solver, *self.stabilisers):
-            out.update(getattr(comp, "step_variables", lambda: {})())
-        return out
-
-    def step_values(self) -> dict:
-        vals = {"dt": self.dt, "dt_limit": self.dt_limit, "step": self.steps}
-        vals.update(self.stats)
-        return vals
+    def frame_written(self) -> None:
+        """Tell every component that a frame was written (per-frame statistics restart)."""
+        for _, comp in self.components:
+            comp.frame_written(self)
 
     # ------------------------------------------------------------------ run
     def run(self, path=None, progress=None) -> RunResult:
@@ -420,16 +328,13 @@ class Simulation:
         Returns a RunResult; raises NumericalFailure (after closing the file with
         status "failed: ...") and KeyboardInterrupt is turned into status "interrupted".
         """
-        from mpsframe.io.netcdf import NetCDFWriter
-
         cfg = self.config
         path = path or cfg.output.path
-        restart = getattr(self, "restart_info", None)  # set by Simulation.from_restart
+        restart = self.restart_info  # set by Simulation.from_restart
         append_at = restart.append_at(path) if restart is not None else None
-        writer = NetCDFWriter(path, self, self.output_variables, self.probe_variables(), self.step_variables(),
-                              append_at=append_at)
+        writer = NetCDFWriter(path, self, append_at=append_at)
         if append_at is None:  # a restart appending to its file has this frame already
-            writer.write_frame(self, self.probe_values(), self.step_values())
+            writer.write_frame(self)
         hook = self.registry.hook
         hook.mpsframe_run_start(simulation=self)
         interrupted = {"flag": False}
@@ -475,7 +380,8 @@ class Simulation:
                     setup_time = _time.perf_counter() - self._t0
                 if self.time >= next_out - 1e-9 * every:
                     self.check()
-                    writer.write_frame(self, self.probe_values(), self.step_values())
+                    writer.write_frame(self)
+                    self.frame_written()
                     hook.mpsframe_frame_written(simulation=self, frame=writer.frames - 1)
                     next_out = advance_output_time(next_out, every, end)
                 if bar is not None:
@@ -510,6 +416,71 @@ class Simulation:
             failure.result = result
             raise failure
         return result
+
+
+def restart_simulation(restart_path, config_path=None, overrides=(), frame=None, warn: bool = True):
+    """Build the :class:`~mpsframe.simulation.Simulation` that continues ``restart_path``.
+
+    Parameters
+    ----------
+    restart_path : str or Path
+        Output file of the run to continue.
+    config_path : str or Path, optional
+        Config of the continuation; default the resolved config stored in the file.
+    overrides : sequence
+        ``--set`` overrides (``"key=value"`` strings or ``(key, value)`` pairs),
+        applied to either config; ``output.path`` decides between appending (the
+        restart file itself) and a new file.
+    frame : int, optional
+        Frame to continue from; default the last complete one.
+    warn : bool
+        Report on stderr the config keys that differ from the file's (physics
+        changed at the restart).
+
+    Returns
+    -------
+    (config, Simulation)
+
+    Notes
+    -----
+    The simulation is built with the file's ``time.end`` and then set to run to
+    the new one, so that a scene that sizes its particle system from the end
+    time (the storage pool of open boundaries) builds the system the file holds;
+    a run extended far beyond its first end may then exhaust its storage pool
+    (a diagnostic says so; size it with ``scene.storage_particles``).
+    """
+    old = file_config(restart_path)
+    if config_path is None:
+        raw = copy.deepcopy({k: v for k, v in old.items() if k != "derived"})
+        for item in overrides:
+            key, value = item if isinstance(item, tuple) else parse_override(item)
+            set_dotted(raw, key, value)
+        cfg = validate_config(raw)
+    else:
+        cfg = load_config(config_path, overrides)
+    # build the particle system of the file: a scene may size it from the end time (an
+    # open boundary's storage pool), so build with the file's end, then run to the new one
+    old_end = old.get("time", {}).get("end")
+    if old_end is not None and old_end != cfg.time.end:
+        build = cfg.model_copy(update={"time": cfg.time.model_copy(update={"end": old_end})})
+        sim = Simulation.from_restart(build, restart_path, frame)
+        sim.config = cfg
+        sim.resolved_config["time"]["end"] = cfg.time.end
+    else:
+        sim = Simulation.from_restart(cfg, restart_path, frame)
+    info = sim.restart_info
+    append = info.append_at(cfg.output.path) is not None
+    if append:
+        try:
+            open_for_append(restart_path)
+        except OSError as exc:
+            raise RestartError(f"restart file {str(restart_path)!r} cannot be opened for appending "
+                               f"(is the run still writing it?): {exc}") from None
+    diffs = config_differences(old, sim.resolved_config)
+    if diffs and warn:
+        print(f"mpsframe: warning: the restart changes {len(diffs)} config key(s) of {restart_path}: "
+              + "; ".join(diffs), file=sys.stderr)
+    return cfg, sim
 
 
 def run_config(config, path=None, progress=False) -> RunResult:

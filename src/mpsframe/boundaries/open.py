@@ -89,7 +89,7 @@ from pydantic import Field, model_validator
 
 from mpsframe.boundaries.storage import get_pool, pool_sample, pool_variables
 from mpsframe.components import BoundaryHandler, Params
-from mpsframe.config import ConfigError
+from mpsframe.errors import ConfigError
 from mpsframe.state import FLUID
 
 KARMAN = 0.41
@@ -135,7 +135,7 @@ def regime_modes(froude: float) -> tuple[str, str]:
 
 
 def _geometry(sim, who):
-    info = getattr(sim.layout, "info", {}).get("open_channel")
+    info = sim.layout.info.get("open_channel")
     if info is None:
         raise ConfigError(f"boundaries.{who}: the scene {sim.config.scene.name!r} has no open boundaries; "
                           "use an open-channel scene (scene.name: open_channel or ice_sheet)")
@@ -180,8 +180,7 @@ class _OpenBoundary(BoundaryHandler):
         self.l0 = sim.l0
         self.rho = self.config.fluid.density
         self.g = self.config.fluid.gravity
-        self.owns_pool = getattr(sim, "storage_pool", None) is None
-        self.pool = get_pool(sim)
+        self.pool, self.owns_pool = get_pool(sim)
         if self.owns_pool:
             self.pool.sizing_hint = info.get("sizing_hint", "")
         st = sim.state
@@ -457,7 +456,7 @@ class InflowBoundary(_OpenBoundary):
         p = self.rho * self.g * np.maximum(self.inlet_depth - y, 0.0)
         st.pressure[idx] = p
         st.number_density[idx] = 0.0
-        self.pool.init_entered(idx, p)
+        self.pool.init_entered(idx)
 
     def _own_state(self) -> dict:
         out = {"remainder": self.remainder.copy(), "offset": self.offset.copy(), "returned": np.array(self.returned),

@@ -35,7 +35,7 @@ class PeriodicBoundary(BoundaryHandler):
 
     def _resolve(self, sim):
         d = sim.dim
-        info = getattr(sim.layout, "info", {}) or {}
+        info = sim.layout.info
         lengths = self.params.lengths if self.params.lengths is not None else info.get("period")
         if lengths is None:
             raise ValueError("boundaries.periodic.lengths: required for a scene that declares no period")
@@ -53,8 +53,6 @@ class PeriodicBoundary(BoundaryHandler):
         self.axes = np.nonzero(self.lengths > 0)[0]
 
     def period(self, sim):
-        if not hasattr(self, "lengths"):
-            self.setup(sim)
         return self.lengths
 
     def after_positions(self, sim) -> None:

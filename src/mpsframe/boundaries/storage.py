@@ -12,7 +12,7 @@ a run, so
     entered - left   = fluid(t) - fluid(0)               (every step)
 
 hold exactly. When an inflow needs more slots than are free, the run stops with
-:class:`StorageExhausted` (a :class:`~mpsframe.simulation.NumericalFailure`, CLI
+:class:`StorageExhausted` (a :class:`~mpsframe.errors.NumericalFailure`, CLI
 exit 3) that says how many slots were needed and how to size the pool: inflow is
 never dropped silently.
 
@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from mpsframe.simulation import NumericalFailure
+from mpsframe.errors import NumericalFailure
 from mpsframe.state import FLUID, GHOST, STORAGE
 
 
@@ -162,14 +162,11 @@ class StoragePool:
         self.n_free += idx.size
         self.dirty = True
 
-    def init_entered(self, idx, pressure) -> None:
-        """Fill derived per-particle arrays of newly entered particles (e.g. the
-        continuity number density of the EOS solver, from the pressure they take)."""
-        st = self.sim.state
-        n_ev = st.extra.get("number_density_continuity")
-        if n_ev is not None:
-            ratio = self.sim.pressure_solver.density_ratio(np.maximum(pressure, 0.0))
-            n_ev[idx] = self.sim.n0 * np.asarray(ratio, float)
+    def init_entered(self, idx) -> None:
+        """Tell the run's components that particles ``idx`` entered the fluid (their
+        position, velocity and pressure set), so that each fills its own per-particle
+        state for them (e.g. the continuity number density of the EOS solver)."""
+        self.sim.couplings.particles_activated(self.sim, idx)
 
     def commit(self) -> None:
         """Recompute the simulation's index arrays if kinds changed since the last commit."""
@@ -227,13 +224,18 @@ VARIABLES = {
 }
 
 
-def get_pool(sim) -> StoragePool:
-    """The run's storage pool, created on first use (after the scene is built)."""
-    pool = getattr(sim, "storage_pool", None)
-    if pool is None:
-        pool = StoragePool(sim)
-        sim.storage_pool = pool
-    return pool
+def get_pool(sim) -> tuple[StoragePool, bool]:
+    """The run's storage pool, shared by its open boundaries through ``sim.couplings``.
+
+    Returns the pool and whether this call created it (its creator reports the
+    mass accounting and saves the pool's restart state).
+    """
+    return sim.couplings.shared("storage_pool", lambda: StoragePool(sim))
+
+
+def pool_of(sim) -> StoragePool:
+    """The storage pool of a run with open boundaries."""
+    return get_pool(sim)[0]
 
 
 def pool_variables() -> dict:

@@ -9,6 +9,7 @@ from numba import njit
 from pydantic import Field
 
 from mpsframe.components import BoundaryHandler, Params
+from mpsframe.errors import ConfigError
 from mpsframe.state import GHOST, WALL
 
 
@@ -51,15 +52,23 @@ class WallBoundary(BoundaryHandler):
 
     name = "wall"
     Params = WallParams
+    hook_names = {**BoundaryHandler.hook_names, "after_pressure": "wall-layer and ghost pressures"}
 
     def setup(self, sim) -> None:
         kind = sim.state.kind
         self.walls = np.nonzero(kind == WALL)[0]
         self.ghosts = np.nonzero(kind == GHOST)[0]
-        sim.no_slip = self.params.slip == "no_slip"
+        sim.couplings.no_slip = self.params.slip == "no_slip"
+        owner = sim.couplings.wall_pressure_owner
+        if owner is not None and self.params.pressure != "solver":
+            if "pressure" in self.params.model_fields_set:
+                raise ConfigError(
+                    f'boundaries.wall.pressure: given "{self.params.pressure}"; the {owner} computes the wall-layer '
+                    'pressure itself (an unknown of the Poisson equation): allowed "solver"')
+            self.params = self.params.model_copy(update={"pressure": "solver"})
         if self.params.pressure == "solver":
-            sim.number_density_targets_extra.append(self.walls)
-            sim.pressure_targets_extra.append(self.walls)
+            sim.couplings.add_number_density_targets(self.walls)
+            sim.couplings.add_pressure_targets(self.walls)
 
     def after_pressure(self, sim) -> None:
         st = sim.state
@@ -67,7 +76,7 @@ class WallBoundary(BoundaryHandler):
         if self.params.pressure == "extrapolated":
             sim.ops.wall_pressure_extrapolated(st.position, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, self.walls,
                                                st.pressure, rho, sim.gvec, sim.re, sim.period, st.pressure)
-        p_s = sim.pressure_solver.p_surface
+        p_s = sim.couplings.surface_pressure
         if p_s > 0.0:
             st.pressure[self.walls] = np.maximum(st.pressure[self.walls], p_s)
         _ghost_pressure(st.position, self.ghosts, st.ghost_parent, st.pressure, rho, sim.gvec,

@@ -14,34 +14,31 @@ import netCDF4
 import numpy as np
 
 import mpsframe
-from mpsframe.state import KIND_NAMES
+from mpsframe.errors import RestartError
+from mpsframe.io.restart import RestartVariables
 
-PARTICLE_VARS = {
-    "position": (("dim",), "f8", {"units": "m", "long_name": "particle position"}),
-    "velocity": (("dim",), "f8", {"units": "m s-1", "long_name": "particle velocity"}),
-    "pressure": ((), "f8", {"units": "Pa", "long_name": "pressure"}),
-    "number_density": ((), "f8", {"units": "1", "long_name": "particle number density n_i"}),
-    "kind": ((), "i1", {"long_name": "particle kind"}),
-    "viscosity": ((), "f8", {"units": "Pa s", "long_name": "effective dynamic viscosity"}),
-}
-
-STEP_VARS = {
-    "dt": ((), "f8", {"units": "s", "long_name": "time step used in the last step before the frame"}),
-    "dt_limit": ((), "i1", {"long_name": "limit that set dt", "flag_values": np.arange(5, dtype=np.int8),
-                            "flag_meanings": "cfl acoustic viscous dt_max output_time"}),
-    "step": ((), "i8", {"long_name": "steps completed at the frame"}),
-}
+def _set_attrs(v, attrs: dict) -> None:
+    for a, val in attrs.items():
+        v.setncattr(a, val)
 
 
 class NetCDFWriter:
-    """Writes frames of a :class:`~mpsframe.simulation.Simulation` to a netCDF4 file."""
+    """Writes frames of a :class:`~mpsframe.simulation.Simulation` to a netCDF4 file.
 
-    def __init__(self, path, sim, variables, probe_vars: dict, extra_step_vars: dict | None = None,
-                 append_at: int | None = None):
+    What it writes comes from the components' declarations
+    (:mod:`mpsframe.variables`): the chosen per-particle variables
+    (``sim.particle_outputs``), every component's per-step statistics and
+    per-frame samples, and the restart variables (:mod:`mpsframe.io.restart`).
+    """
+
+    def __init__(self, path, sim, append_at: int | None = None):
         self.path = str(path)
-        self.variables = [v for v in variables if v in PARTICLE_VARS]
+        self.particle_outputs = list(sim.particle_outputs)
+        self.variables = [v.name for _, v in self.particle_outputs]
+        self.step_sources = [(comp, v) for _, comp in sim.components for v in comp.step_variables(sim)]
+        self.frame_sources = [(label, comp, v) for label, comp in sim.components for v in comp.frame_variables(sim)]
         if append_at is not None:  # a restart continuing this file (mpsframe.io.restart)
-            self._open_append(sim, probe_vars, extra_step_vars, append_at)
+            self._open_append(sim, append_at)
             return
         self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
         ds = self.ds
@@ -55,44 +52,22 @@ class NetCDFWriter:
         tv = ds.createVariable("time", "f8", ("time",))
         tv.units = "s"
         tv.long_name = "simulated time"
-        for name in self.variables:
-            tail, dtype, attrs = PARTICLE_VARS[name]
-            v = ds.createVariable(name, dtype, ("time", "particle") + tail, zlib=False)
-            for a, val in attrs.items():
-                v.setncattr(a, val)
-            if name == "kind":
-                v.flag_values = np.arange(len(KIND_NAMES), dtype=np.int8)
-                v.flag_meanings = " ".join(KIND_NAMES)
-        self.step_vars = dict(STEP_VARS)
-        self.step_vars.update(extra_step_vars or {})
-        for name, (tail, dtype, attrs) in self.step_vars.items():
-            v = ds.createVariable(name, dtype, ("time",))
-            for a, val in attrs.items():
-                v.setncattr(a, val)
-        self.probe_vars = probe_vars
-        for name, (tail, dims, attrs) in probe_vars.items():
-            for dname, size in dims.items():
+        for _, var in self.particle_outputs:
+            _set_attrs(ds.createVariable(var.name, var.dtype, ("time", "particle") + var.dims, zlib=False), var.cf_attrs())
+        for _, var in self.step_sources:
+            _set_attrs(ds.createVariable(var.name, var.dtype, ("time",)), var.cf_attrs())
+        for label, comp, var in self.frame_sources:
+            for dname, size in var.sizes.items():
                 if dname not in ds.dimensions:
-                    coord = None
-                    if isinstance(size, tuple):  # (values, attrs): also write a coordinate variable
-                        coord, cattrs = size
-                        size = len(coord)
                     ds.createDimension(dname, size)
-                    if coord is not None:
+                    if dname in var.coords:
+                        values, cattrs = var.coords[dname]
                         cv = ds.createVariable(dname, "f8", (dname,))
-                        cv[:] = np.asarray(coord, float)
-                        for a, val in cattrs.items():
-                            cv.setncattr(a, val)
-            v = ds.createVariable(name, "f8", ("time",) + tuple(tail))
-            for a, val in attrs.items():
-                v.setncattr(a, val)
-        sources = [("boundary", b) for b in getattr(sim, "boundaries", [])] + [("probe", p) for p in getattr(sim, "probes", [])]
-        for kind, comp in sources:  # which component wrote what (for mpsframe plot)
-            for name in (getattr(comp, "variables", lambda sim: {})(sim) or {}):
-                if name in ds.variables:
-                    ds[name].mpsframe_source = f"{kind} {comp.name}"
-        from mpsframe.io.restart import RestartVariables
-
+                        cv[:] = np.asarray(values, float)
+                        _set_attrs(cv, cattrs)
+            v = ds.createVariable(var.name, var.dtype, ("time",) + var.dims)
+            _set_attrs(v, var.cf_attrs())
+            v.mpsframe_source = label  # which component wrote it (for mpsframe plot)
         self.restart = RestartVariables(ds, sim, self.variables)
         ds.Conventions = "CF-1.8"
         ds.title = "mpsframe particle simulation"
@@ -106,37 +81,31 @@ class NetCDFWriter:
         self.frames = 0
         ds.sync()
 
-    def write_frame(self, sim, probe_values: dict, step_values: dict) -> None:
+    def write_frame(self, sim) -> None:
+        """Write the current state as the next frame and sync the file."""
         ds = self.ds
         f = self.frames
-        st = sim.state
         ds["time"][f] = sim.time
-        for name in self.variables:
-            if name == "kind":
-                ds[name][f, :] = st.kind
-            elif name == "viscosity":
-                ds[name][f, :] = st.extra["viscosity"]
-            else:
-                ds[name][f, ...] = getattr(st, name)
-        for name, value in step_values.items():
-            if name in self.step_vars:
-                ds[name][f] = value
-        for name, value in probe_values.items():
-            ds[name][f, ...] = value
+        for comp, var in self.particle_outputs:
+            ds[var.name][f, ...] = comp.particle_values(sim, var.name)
+        values = {}
+        for comp in dict.fromkeys(c for c, _ in self.step_sources):
+            values.update(comp.step_values(sim))
+        for _, var in self.step_sources:
+            ds[var.name][f] = values[var.name]
+        for comp in dict.fromkeys(c for _, c, _ in self.frame_sources):
+            for name, value in comp.sample(sim).items():
+                ds[name][f, ...] = value
         self.restart.write(ds, f, sim)
         self.frames += 1
         ds.steps = sim.steps
         ds.sync()
 
-    def _open_append(self, sim, probe_vars, extra_step_vars, frame) -> None:
+    def _open_append(self, sim, frame) -> None:
         """Reopen an existing output file to write on from frame index ``frame`` (a restart)."""
-        from mpsframe.io.restart import RestartError, RestartVariables
-
         self.ds = ds = netCDF4.Dataset(self.path, "a")
-        self.step_vars = dict(STEP_VARS)
-        self.step_vars.update(extra_step_vars or {})
-        self.probe_vars = probe_vars
-        missing = [n for n in [*self.variables, *self.step_vars, *probe_vars] if n not in ds.variables]
+        names = self.variables + [v.name for _, v in self.step_sources] + [v.name for _, _, v in self.frame_sources]
+        missing = [n for n in names if n not in ds.variables]
         if missing or len(ds.dimensions["particle"]) != sim.state.capacity:
             ds.close()
             self.ds = None
@@ -147,7 +116,7 @@ class NetCDFWriter:
         ds.config = json.dumps(sim.resolved_config, default=float)
         ds.status = "running"
         ds.restart_step = int(info.steps)
-        ds.history = (getattr(ds, "history", "") + f"\nrestarted at frame {info.frame} (t = {info.time!r} s, "
+        ds.history = ((ds.getncattr("history") if "history" in ds.ncattrs() else "") + f"\nrestarted at frame {info.frame} (t = {info.time!r} s, "
                       f"step {info.steps}) {_time.strftime('%Y-%m-%dT%H:%M:%S')} by mpsframe {mpsframe.__version__}")
         self.frames = frame
         ds.sync()

@@ -49,17 +49,17 @@ netCDF fill value, i.e. masked).
 
 from __future__ import annotations
 
-import copy
 import json
 import os
-import sys
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from mpsframe.config import ConfigError
+from mpsframe.errors import RestartError
+from mpsframe.state import FLUID, STORAGE
+from mpsframe.timestep import advance_output_time
 
 #: particle variables a restart cannot do without
 REQUIRED = ("position", "velocity", "kind")
@@ -69,14 +69,6 @@ STATE_PREFIX = "restart_state_"
 NEIGHBOR_REF = "restart_neighbor_reference_position"
 NEIGHBOR_FRAME = "restart_neighbor_frame"
 COMPONENT_PREFIX = "restart_"
-#: output variables that are stored in ``state.extra`` under the same name
-EXTRA_OUTPUT = ("viscosity",)
-#: config keys that may change at a restart without a warning
-FREE_KEYS = ("time.end", "time.max_steps", "output.", "derived.")
-
-
-class RestartError(ConfigError):
-    """A restart file that cannot be continued (missing, incomplete, or from another scene)."""
 
 
 @dataclass
@@ -122,8 +114,6 @@ class RestartInfo:
 
     def next_output_time(self, every: float, end: float) -> float:
         """The first output time after the restart time, as the uninterrupted run computes it."""
-        from mpsframe.simulation import advance_output_time
-
         nxt = every
         while nxt <= self.time + 1e-9 * every:
             nxt = advance_output_time(nxt, every, end)
@@ -156,11 +146,13 @@ def complete_frames(ds) -> int:
 
 
 def restartable_components(sim):
-    """(kind, component) pairs of a simulation whose internal state a restart saves."""
-    out = [("pressure", sim.pressure_solver), ("viscosity", sim.viscosity)]
-    out += [("boundary", b) for b in sim.boundaries]
-    out += [("probe", p) for p in sim.probes]
-    return out
+    """(kind, component) pairs of a simulation, for the names of their restart variables."""
+    return [(label.split(" ")[0], comp) for label, comp in sim.components]
+
+
+def state_outputs(sim) -> list[str]:
+    """Output variables whose values are a component's ``state.extra`` array of the same name."""
+    return [v.name for _, v in sim.particle_outputs if v.state_array]
 
 
 def _component_key(kind, comp, key) -> str:
@@ -193,14 +185,14 @@ class RestartVariables:
 
     def __init__(self, ds, sim, written, create: bool = True):
         st = sim.state
-        self.extra = [n for n in st.extra if not (n in EXTRA_OUTPUT and n in written)]
+        outputs = state_outputs(sim)
+        self.extra = [n for n in st.extra if not (n in outputs and n in written)]
         self.components = []
         for kind, comp in restartable_components(sim):
-            values = comp.restart_state(sim) if hasattr(comp, "restart_state") else {}
-            for key, value in (values or {}).items():
+            for key, value in (comp.restart_state(sim) or {}).items():
                 self.components.append((kind, comp, key, _nc_array(value)))
-        # the neighbour list's build positions (Verlet reuse), where the simulation keeps one
-        self.neighbors = hasattr(sim, "nl") and hasattr(sim, "_build_neighbors")
+        # the neighbour list's build positions (Verlet reuse)
+        self.neighbors = True
         if not create:
             self.neighbors = self.neighbors and NEIGHBOR_REF in ds.variables
             names = [STATE_PREFIX + n for n in self.extra] + [_component_key(k, c, key) for k, c, key, _ in self.components]
@@ -226,7 +218,7 @@ class RestartVariables:
             v = ds.createVariable(NEIGHBOR_FRAME, "i8", ())
             v.long_name = f"frame that {NEIGHBOR_REF} belongs to (-1: none)"
             v.assignValue(-1)
-        info = getattr(sim, "restart_info", None)
+        info = sim.restart_info
         if info is not None:
             ds.restarted_from = f"{info.path} frame {info.frame} (t = {info.time!r} s, step {info.steps})"
             ds.restart_step = int(info.steps)
@@ -247,7 +239,7 @@ class RestartVariables:
         for name in self.extra:
             ds[STATE_PREFIX + name][frame, ...] = _nc_array(st.extra[name])
         if self.neighbors:
-            ref = getattr(sim.nl, "reference_position", None) if sim.nl is not None else None
+            ref = sim.nl.reference_position if sim.nl is not None else None
             ds[NEIGHBOR_FRAME].assignValue(-1)  # a crash while rewriting leaves it marked invalid
             ds[NEIGHBOR_REF][...] = ref if ref is not None and ref.shape == st.position.shape else np.nan
             ds[NEIGHBOR_FRAME].assignValue(frame)
@@ -323,23 +315,23 @@ def load_restart(sim, path, frame: int | None = None) -> RestartInfo:
             raise RestartError(f"restart file {path!r} holds {npart} particles in {ndim}D, the config builds "
                                f"{st.capacity} in {st.dim}D: restart with the config that wrote it")
         kind0 = _values(ds["kind"], 0)
-        from mpsframe.state import FLUID, STORAGE
-
         fixed0 = (kind0 != FLUID) & (kind0 != STORAGE)
         if not np.array_equal(kind0[fixed0], st.kind[fixed0]):
             raise RestartError(f"restart file {path!r}: its wall layout differs from the one this config builds")
         st.position[...] = _values(ds["position"], frame)
         st.velocity[...] = _values(ds["velocity"], frame)
         st.kind[...] = _values(ds["kind"], frame)
+        optional = {"pressure": st.pressure, "number_density": st.number_density}
         for name in OPTIONAL:
             if name in ds.variables:
-                getattr(st, name)[...] = _values(ds[name], frame)
+                optional[name][...] = _values(ds[name], frame)
             else:
                 warnings.warn(f"restart: {path!r} holds no {name}; it starts from the rebuilt scene's values",
                               RuntimeWarning, stacklevel=2)
+        outputs = state_outputs(sim)
         for name, arr in st.extra.items():
             vname = STATE_PREFIX + name
-            if vname not in ds.variables and name in EXTRA_OUTPUT and name in ds.variables:
+            if vname not in ds.variables and name in outputs and name in ds.variables:
                 vname = name
             if vname in ds.variables:
                 arr[...] = _values(ds[vname], frame)
@@ -355,7 +347,7 @@ def load_restart(sim, path, frame: int | None = None) -> RestartInfo:
             sim.dt_limit = int(ds["dt_limit"][frame])
         sim.refresh_indices()
         for kind, comp in restartable_components(sim):
-            keys = (comp.restart_state(sim) or {}) if hasattr(comp, "restart_state") else {}
+            keys = comp.restart_state(sim) or {}
             if not keys:
                 continue
             values = {}
@@ -375,7 +367,7 @@ def load_restart(sim, path, frame: int | None = None) -> RestartInfo:
 
 def _restore_neighbor_list(sim, ds, frame) -> None:
     """Rebuild the neighbour list the run was using at ``frame`` (from its build positions)."""
-    if NEIGHBOR_REF not in ds.variables or not hasattr(sim, "_build_neighbors"):
+    if NEIGHBOR_REF not in ds.variables:
         return
     if int(ds[NEIGHBOR_FRAME].getValue()) != frame:
         sim.nl = None  # built afresh at the first step
@@ -388,7 +380,7 @@ def _restore_neighbor_list(sim, ds, frame) -> None:
     current = pos.copy()
     pos[...] = ref
     try:
-        sim._build_neighbors()
+        sim.build_neighbors()
     finally:
         pos[...] = current
 
@@ -406,95 +398,8 @@ def file_config(path) -> dict:
         raise RestartError(f"restart file {str(path)!r}: no readable config attribute ({exc})") from None
 
 
-def _flatten(d, prefix=""):
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
+def open_for_append(path) -> None:
+    """Open and close ``path`` for appending: raises OSError while another process writes it."""
+    import netCDF4
 
-
-def config_differences(old: dict, new: dict) -> list[str]:
-    """Dotted keys whose values differ between two resolved configs, apart from
-    those a continuation may change freely (end time, output settings)."""
-    a, b = _flatten(old), _flatten(new)
-    out = []
-    for key in sorted(set(a) | set(b)):
-        if any(key == f or (f.endswith(".") and key.startswith(f)) for f in FREE_KEYS):
-            continue
-        if a.get(key) != b.get(key):
-            out.append(f"{key}: {json.dumps(a.get(key))} -> {json.dumps(b.get(key))}")
-    return out
-
-
-def restart_simulation(restart_path, config_path=None, overrides=(), frame=None, warn: bool = True):
-    """Build the :class:`~mpsframe.simulation.Simulation` that continues ``restart_path``.
-
-    Parameters
-    ----------
-    restart_path : str or Path
-        Output file of the run to continue.
-    config_path : str or Path, optional
-        Config of the continuation; default the resolved config stored in the file.
-    overrides : sequence
-        ``--set`` overrides (``"key=value"`` strings or ``(key, value)`` pairs),
-        applied to either config; ``output.path`` decides between appending (the
-        restart file itself) and a new file.
-    frame : int, optional
-        Frame to continue from; default the last complete one.
-    warn : bool
-        Report on stderr the config keys that differ from the file's (physics
-        changed at the restart).
-
-    Returns
-    -------
-    (config, Simulation)
-
-    Notes
-    -----
-    The simulation is built with the file's ``time.end`` and then set to run to
-    the new one, so that a scene that sizes its particle system from the end
-    time (the storage pool of open boundaries) builds the system the file holds;
-    a run extended far beyond its first end may then exhaust its storage pool
-    (a diagnostic says so; size it with ``scene.storage_particles``).
-    """
-    from mpsframe.config import load_config, parse_override, set_dotted, validate_config
-    from mpsframe.simulation import Simulation
-
-    old = file_config(restart_path)
-    if config_path is None:
-        raw = copy.deepcopy({k: v for k, v in old.items() if k != "derived"})
-        for item in overrides:
-            key, value = item if isinstance(item, tuple) else parse_override(item)
-            set_dotted(raw, key, value)
-        cfg = validate_config(raw)
-    else:
-        cfg = load_config(config_path, overrides)
-    # build the particle system of the file: a scene may size it from the end time (an
-    # open boundary's storage pool), so build with the file's end, then run to the new one
-    old_end = old.get("time", {}).get("end")
-    if old_end is not None and old_end != cfg.time.end:
-        build = cfg.model_copy(update={"time": cfg.time.model_copy(update={"end": old_end})})
-        sim = Simulation.from_restart(build, restart_path, frame)
-        sim.config = cfg
-        sim.resolved_config["time"]["end"] = cfg.time.end
-    else:
-        sim = Simulation.from_restart(cfg, restart_path, frame)
-    info = sim.restart_info
-    append = info.append_at(cfg.output.path) is not None
-    if append:
-        import netCDF4
-
-        try:
-            netCDF4.Dataset(str(restart_path), "a").close()
-        except OSError as exc:
-            raise RestartError(f"restart file {str(restart_path)!r} cannot be opened for appending "
-                               f"(is the run still writing it?): {exc}") from None
-    diffs = config_differences(old, sim.resolved_config)
-    if diffs and warn:
-        print(f"mpsframe: warning: the restart changes {len(diffs)} config key(s) of {restart_path}: "
-              + "; ".join(diffs), file=sys.stderr)
-    return cfg, sim
+    netCDF4.Dataset(str(path), "a").close()

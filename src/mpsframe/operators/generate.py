@@ -1,4 +1,19 @@
-"""Specialise the operator template for one kernel and import it (cached on disk)."""
+"""Specialise a loop template for one kernel and import it (cached on disk).
+
+A *loop template* is a Python module of numba loops that calls the kernel's
+weight function under the name ``weight``, imported on a line that ends with
+``# KERNEL-IMPORT``. :func:`load_loops` writes one copy of the template per
+kernel into the cache directory, with that line importing the chosen kernel,
+and imports it: the kernel is inlined into every loop (full speed for
+third-party kernels), and numba's on-disk cache works across processes because
+each copy is a file of its own. Built-in components and plugins use the same
+function for their own templates (``load_loops(Path(__file__).with_name(...), sim.kernel)``).
+
+A template may also hold a line ending with ``# FASTMATH-FLAGS`` that defines
+``FASTMATH``, the LLVM fast-math flags of its parallel loops; with the
+environment variable ``MPSFRAME_FASTMATH=0`` that line becomes
+``FASTMATH = False`` (strict IEEE loops).
+"""
 
 from __future__ import annotations
 
@@ -6,19 +21,22 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys
 from pathlib import Path
 
 import mpsframe
 
-_TEMPLATE = Path(__file__).with_name("mps.py")
-_MARK = "from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT"
-_FASTMATH_MARK = 'FASTMATH = {"reassoc", "nsz", "arcp", "contract"}  # FASTMATH-FLAGS'
+_CORE_TEMPLATE = Path(__file__).with_name("mps.py")
+#: kernel-independent inline helpers every template may import; their source is part of the cache key
+_HELPERS = Path(__file__).with_name("pairs.py")
+_KERNEL_LINE = re.compile(r"^.*# KERNEL-IMPORT\s*$", re.MULTILINE)
+_FASTMATH_LINE = re.compile(r"^FASTMATH = .*# FASTMATH-FLAGS\s*$", re.MULTILINE)
 _loaded: dict = {}
 
 
 def cache_dir() -> Path:
-    """Directory of generated operator modules (``MPSFRAME_CACHE_DIR`` or ~/.cache/mpsframe)."""
+    """Directory of generated loop modules (``MPSFRAME_CACHE_DIR`` or ~/.cache/mpsframe)."""
     root = os.environ.get("MPSFRAME_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "mpsframe"
     )
@@ -27,34 +45,54 @@ def cache_dir() -> Path:
     return path
 
 
-def load_operators(kernel):
-    """Return the operator module specialised for ``kernel`` (a :class:`Kernel`).
+def strict_math() -> bool:
+    """True when ``MPSFRAME_FASTMATH`` switches the fast-math flags off."""
+    return os.environ.get("MPSFRAME_FASTMATH", "1").strip().lower() in ("0", "false", "no", "off")
 
-    The module name carries a hash of the generated source, the package version and
-    the kernel's source, so a changed kernel gets fresh compiled code. With the
-    environment variable ``MPSFRAME_FASTMATH=0`` the parallel neighbour loops are
-    generated without fast-math flags (strict IEEE; slower, see ``FASTMATH`` in mps.py).
-    """
-    module_name, func_name = kernel.import_path
-    strict = os.environ.get("MPSFRAME_FASTMATH", "1").strip().lower() in ("0", "false", "no", "off")
-    key = (module_name, func_name, strict)
-    if key in _loaded:
-        return _loaded[key]
-    template = _TEMPLATE.read_text()
-    if _MARK not in template or _FASTMATH_MARK not in template:  # pragma: no cover - guards template edits
-        raise RuntimeError("operator template lost its kernel import or fast-math marker")
-    if strict:
-        template = template.replace(_FASTMATH_MARK, "FASTMATH = False  # FASTMATH-FLAGS (MPSFRAME_FASTMATH=0)")
+
+def _kernel_source(kernel) -> str:
     py = getattr(kernel.weight, "py_func", kernel.weight)
     try:
-        ksrc = inspect.getsource(py)
+        return inspect.getsource(py)
     except (OSError, TypeError):
-        ksrc = repr(py)
-    digest = hashlib.sha1((template + mpsframe.__version__ + module_name + func_name + ksrc).encode()).hexdigest()[:12]
-    safe = "".join(ch if ch.isalnum() else "_" for ch in f"{module_name}_{func_name}")
-    name = f"mpsframe_ops_{safe}_{digest}"
+        return repr(py)
+
+
+def load_loops(template, kernel):
+    """Return the loop template ``template`` specialised for ``kernel`` (a :class:`Kernel`).
+
+    Parameters
+    ----------
+    template : str or Path
+        The template file (see the module docstring).
+    kernel : Kernel
+        The kernel whose weight function the loops inline.
+
+    Returns
+    -------
+    module
+        The generated module; one per (template, kernel, fast-math setting) and process.
+
+    The module name carries a hash of the generated source, the package version,
+    the shared helpers and the kernel's source, so a change of any of them gets
+    fresh compiled code.
+    """
+    template = Path(template).resolve()
+    module_name, func_name = kernel.import_path
+    strict = strict_math()
+    key = (str(template), module_name, func_name, strict)
+    if key in _loaded:
+        return _loaded[key]
+    text = template.read_text()
+    if not _KERNEL_LINE.search(text):
+        raise RuntimeError(f"loop template {template} has no line ending with '# KERNEL-IMPORT'")
+    if strict:
+        text = _FASTMATH_LINE.sub("FASTMATH = False  # FASTMATH-FLAGS (MPSFRAME_FASTMATH=0)", text)
+    source = _KERNEL_LINE.sub(f"from {module_name} import {func_name} as weight  # KERNEL-IMPORT", text, count=1)
+    digest = hashlib.sha1((source + mpsframe.__version__ + _HELPERS.read_text() + _kernel_source(kernel)).encode()).hexdigest()[:12]
+    safe = "".join(ch if ch.isalnum() else "_" for ch in f"{template.stem}_{module_name}_{func_name}")
+    name = f"mpsframe_loops_{safe}_{digest}"
     path = cache_dir() / f"{name}.py"
-    source = template.replace(_MARK, f"from {module_name} import {func_name} as weight  # KERNEL-IMPORT")
     if not path.exists() or path.read_text() != source:
         tmp = path.with_suffix(f".tmp{os.getpid()}")
         tmp.write_text(source)
@@ -65,3 +103,8 @@ def load_operators(kernel):
     spec.loader.exec_module(module)
     _loaded[key] = module
     return module
+
+
+def load_operators(kernel):
+    """The core MPS operators (:mod:`mpsframe.operators.mps`) specialised for ``kernel``."""
+    return load_loops(_CORE_TEMPLATE, kernel)

@@ -101,26 +101,40 @@ class EOSSolver(PressureSolver):
     Params = EOSParams
     acoustic = True
 
+    example_config = {"pressure": {"solver": "eos", "number_density": "continuity"}}
+
     def density_ratio(self, p):
         pr = self.params
         return (1.0 + pr.gamma * np.asarray(p) / (self.config.fluid.density * self.c0**2)) ** (1.0 / pr.gamma)
+
+    def sound_speed_for(self, velocity_scale: float) -> float:
+        """c0 = ``sound_speed`` when given, else ``sound_speed_factor`` x U."""
+        pr = self.params
+        return float(pr.sound_speed) if pr.sound_speed else pr.sound_speed_factor * velocity_scale
 
     def setup(self, sim) -> None:
         self.c0 = sim.sound_speed
         #: pressure of free-surface particles [Pa]: rho |g| surface_depth l0
         self.p_surface = float(self.config.fluid.density * np.linalg.norm(sim.gvec) * self.params.surface_depth * sim.l0)
-        self.asym = np.zeros(sim.state.capacity)
-        #: array the Simulation fills with the neighbourhood asymmetry in its number-density pass
-        self.asymmetry = self.asym if self.params.surface_asymmetry is not None else None
+        sim.couplings.surface_pressure = self.p_surface
+        self.reads_surface_asymmetry = self.params.surface_asymmetry is not None
+        # the neighbourhood asymmetry, filled by the number-density pass when the criterion is on
+        self.asym = sim.couplings.surface_asymmetry() if self.reads_surface_asymmetry else np.zeros(sim.state.capacity)
         if self.params.number_density == "continuity":
             st = sim.state
             self.n_ev = st.add_array("number_density_continuity")
             self.n_ev[:] = sim.n0 * self.density_ratio(np.maximum(st.pressure, 0.0))
 
+    def particles_activated(self, sim, idx) -> None:
+        """Entering particles take the continuity number density of their pressure."""
+        if self.params.number_density == "continuity":
+            p = sim.state.pressure[idx]
+            self.n_ev[idx] = sim.n0 * np.asarray(self.density_ratio(np.maximum(p, 0.0)), float)
+
     def compute(self, sim) -> None:
         pr = self.params
         st = sim.state
-        # the asymmetry was filled by the Simulation's fused number-density pass (see ``asymmetry``)
+        # the asymmetry was filled by the number-density pass (``couplings.surface_asymmetry``)
         amax = pr.surface_asymmetry if pr.surface_asymmetry is not None else np.inf
         if pr.number_density == "continuity":
             sim.ops.continuity_number_density(

@@ -42,8 +42,11 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
+from mpsframe import variables as var
 from mpsframe.components import Params, PressureSolver
+from mpsframe.errors import ConfigError, NumericalFailure
 from mpsframe.state import WALL
+from mpsframe.timestep import LIMITS
 
 
 class PPEParams(Params):
@@ -241,12 +244,8 @@ class PPESolver(PressureSolver):
     def __init__(self, params, config):
         super().__init__(params, config)
         if params.preconditioner == "amg" and params.cg_backend == "numba":
-            from mpsframe.config import ConfigError
-
             raise ConfigError('pressure.preconditioner: given "amg"; pressure.cg_backend "numba" takes jacobi or none (use cg_backend "scipy" for amg)')
         if params.preconditioner == "amg" and _import_pyamg() is None:
-            from mpsframe.config import ConfigError
-
             raise ConfigError('pressure.preconditioner: given "amg"; it needs the optional package pyamg, which is not installed (pip install pyamg)')
 
     # ------------------------------------------------------------------ set-up
@@ -259,34 +258,31 @@ class PPESolver(PressureSolver):
         g = self.config.fluid.gravity
         return self.params.gravity_dt * float(np.sqrt(sim.l0 / g)) if g > 0 else np.inf
 
-    def step_variables(self) -> dict:
-        return dict(self.STEP_VARIABLES)
+    def step_variables(self, sim) -> list:
+        return [var.step(name, attrs.get("units"), attrs.get("long_name", ""), dtype)
+                for name, (_, dtype, attrs) in self.STEP_VARIABLES.items()]
+
+    def step_values(self, sim) -> dict:
+        return dict(self.stats)
 
     def setup(self, sim) -> None:
-        from mpsframe.boundaries.wall import WallBoundary
-        from mpsframe.config import ConfigError
-
         st = sim.state
-        for b in getattr(sim, "boundaries", []):
-            if isinstance(b, WallBoundary) and b.params.pressure != "solver":
-                if "pressure" in b.params.model_fields_set:
-                    raise ConfigError(
-                        f'boundaries.wall.pressure: given "{b.params.pressure}"; the ppe solver solves the wall-layer pressure '
-                        'as an unknown of the Poisson equation: allowed "solver"')
-                b.params = b.params.model_copy(update={"pressure": "solver"})
+        # the wall layer's pressure is an unknown of the Poisson equation
+        sim.couplings.claim_wall_pressure(f"pressure solver {self.name!r}")
+        sim.couplings.surface_pressure = self.p_surface
         walls = np.nonzero(st.kind == WALL)[0]
         if len(walls):
-            sim.number_density_targets_extra.append(walls)
-            sim.pressure_targets_extra.append(walls)
+            sim.couplings.add_number_density_targets(walls)
+            sim.couplings.add_pressure_targets(walls)
         self.row_of = np.full(st.capacity, -1, np.int64)
-        #: the Simulation fills this with the neighbourhood asymmetry in its number-density pass
-        self.asymmetry = np.zeros(st.capacity) if self.params.surface_asymmetry is not None else None
+        self.reads_surface_asymmetry = self.params.surface_asymmetry is not None
+        #: the neighbourhood asymmetry, filled by the number-density pass
+        self.asymmetry = sim.couplings.surface_asymmetry() if self.reads_surface_asymmetry else None
         self._reset()
         self._dt_unclipped = None
         self._reused_time = np.nan  # time stepped on a reused pressure since the last solve (nan: no solve yet)
-        sim.stats.update(cg_iterations_mean=np.nan, cg_iterations_max=0, cg_residual_mean=np.nan,
-                         cg_residual_max=np.nan, ppe_unknowns=0, ppe_floating=0, ppe_time_s=0.0,
-                         ppe_solve_s=0.0)
+        self.stats = dict(cg_iterations_mean=np.nan, cg_iterations_max=0, cg_residual_mean=np.nan,
+                          cg_residual_max=np.nan, ppe_unknowns=0, ppe_floating=0, ppe_time_s=0.0, ppe_solve_s=0.0)
 
     def _reset(self):
         self._n = 0
@@ -308,7 +304,7 @@ class PPESolver(PressureSolver):
         self._reused_time = float(values["reused_time"])
 
     def frame_written(self, sim) -> None:
-        """Start a new statistics window (called through the mpsframe_frame_written hook)."""
+        """Start a new statistics window."""
         self._reset()
 
     # ------------------------------------------------------------------ step
@@ -330,8 +326,6 @@ class PPESolver(PressureSolver):
         particles of this step set to 0), as long as the time stepped on a reused
         pressure since the last solve stays below one unclipped dt.
         """
-        from mpsframe.simulation import LIMITS
-
         dt = sim.dt
         mode = self.params.clipped_step
         clipped = (sim.dt_limit == LIMITS.index("output_time") and self._dt_unclipped is not None
@@ -413,8 +407,6 @@ class PPESolver(PressureSolver):
         return x, count[0], res, info
 
     def compute(self, sim) -> None:
-        from mpsframe.simulation import NumericalFailure
-
         t0 = _time.perf_counter()
         pr = self.params
         st = sim.state
@@ -433,7 +425,7 @@ class PPESolver(PressureSolver):
         self._reused_time = self._reused_time + sim.dt if reuse else 0.0
         if reuse:
             self._time += _time.perf_counter() - t0
-            sim.stats["ppe_time_s"] = self._time
+            self.stats["ppe_time_s"] = self._time
             return
         if m:
             row_of = self.row_of
@@ -459,6 +451,6 @@ class PPESolver(PressureSolver):
         self._res_sum += res
         self._res_max = max(self._res_max, res)
         self._time += _time.perf_counter() - t0
-        sim.stats.update(cg_iterations_mean=self._it_sum / self._n, cg_iterations_max=self._it_max,
+        self.stats.update(cg_iterations_mean=self._it_sum / self._n, cg_iterations_max=self._it_max,
                          cg_residual_mean=self._res_sum / self._n, cg_residual_max=self._res_max,
                          ppe_unknowns=m, ppe_floating=nfloat, ppe_time_s=self._time, ppe_solve_s=self._solve_time)

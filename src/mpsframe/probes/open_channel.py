@@ -60,7 +60,7 @@ class _Window:
 
 
 def _geo(sim):
-    return (getattr(sim.layout, "info", {}) or {}).get("open_channel", {})
+    return sim.layout.info.get("open_channel", {})
 
 
 class VelocityProfileParams(Params):

@@ -55,23 +55,27 @@ class Channel(Scene):
     name = "channel"
     Params = ChannelParams
 
-    def _velocity_scale(self):
+    def velocity_scale(self, sim) -> float:
+        """U: ``velocity_scale`` when given, else the centreline velocity of the steady
+        plane Poiseuille (Bingham) flow, G h^2 (1 - B)^2 / (2 mu), G = rho |f|, h the
+        half height, B = tau_B/(G h) the plug fraction (capped at 0.99), mu the
+        viscosity model's (plastic) viscosity; 1 m/s without a drive or a viscosity."""
         pr = self.params
         if pr.velocity_scale:
             return pr.velocity_scale
         rho = self.config.fluid.density
-        vc = self.config.viscosity
-        mu = getattr(vc, "mu_B", None) or getattr(vc, "mu", None)
+        mu = sim.viscosity.reference_viscosity()
         G = rho * abs(pr.body_force)
         h = 0.5 * pr.channel_height
         if not mu or G == 0:
             return 1.0
-        B = min((getattr(vc, "tau_B", None) or 0.0) / (G * h), 0.99)
+        B = min(sim.viscosity.yield_stress() / (G * h), 0.99)
         return G * h * h * (1.0 - B) ** 2 / (2.0 * mu)
 
     def build(self, ctx):
         pr = self.params
         l0 = pr.spacing
+        ctx.body_force[0] = pr.body_force
         d = pr.dim
         nx = _cells(pr.channel_length, l0, "scene.channel_length")
         counts = [nx]
@@ -111,5 +115,5 @@ class Channel(Scene):
         fluid_hi[-1] = pr.channel_height + 0.5 * l0
         info = {"period": period, "period_origin": np.zeros(d), "channel_height": pr.channel_height,
                 "body_force": pr.body_force}
-        return SceneLayout(state, grid_lo, grid_hi, fluid_lo, fluid_hi, self._velocity_scale(), pr.channel_height,
+        return SceneLayout(state, grid_lo, grid_hi, fluid_lo, fluid_hi, self.velocity_scale(ctx), pr.channel_height,
                            boundaries=["wall", "periodic"], probes=["channel_profile"], info=info)

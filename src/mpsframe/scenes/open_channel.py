@@ -109,10 +109,21 @@ class OpenChannel(Scene):
     def _obstacles(self):
         return list(self.params.obstacles)
 
+    def velocity_scale(self, sim) -> float:
+        """U = max(peak inflow velocity, sqrt(g H)), H the water depth, with the inflow
+        profile on the rows of the uncompressed lattice (1 m/s when both are 0)."""
+        from mpsframe.boundaries.open import inflow_rows_velocity
+
+        pr = self.params
+        H, g = pr.water_depth, self.config.fluid.gravity
+        ny = _cells(H, pr.spacing, "scene.water_depth")
+        u_rows = inflow_rows_velocity(self._inflow_params(), (np.arange(ny) + 0.5) * pr.spacing, H)
+        return max(float(u_rows.max()) if u_rows.size else 0.0, math.sqrt(g * H) if g > 0 else 0.0) or 1.0
+
     def _inflow_params(self):
         from mpsframe.boundaries.open import InflowParams
 
-        p = getattr(self.config.boundaries, "inflow", None)
+        p = self.config.boundaries.inflow
         return p if p is not None else InflowParams()
 
     def build(self, ctx):
@@ -146,7 +157,7 @@ class OpenChannel(Scene):
         u_rows = inflow_rows_velocity(ip, yrows, H)
         q = float(u_rows.sum() * l0)
         froude = q / (H * math.sqrt(g * H)) if g > 0 else math.inf
-        U = max(float(u_rows.max()) if u_rows.size else 0.0, math.sqrt(g * H) if g > 0 else 0.0) or 1.0
+        U = self.velocity_scale(ctx)
 
         # fluid, minus the cells of solid bodies
         fluid = fluid_block([nx, ny], l0, vertical_positions=yrows)
@@ -265,6 +276,8 @@ class OpenChannel(Scene):
 
         if pr.slope:
             ctx.body_force[0] = g * pr.slope
+        elif pr.body_force:
+            ctx.body_force[0] = pr.body_force
         body_force = float(ctx.body_force[0])
         geo = {
             "length": L, "depth": H, "outflow_depth": Hout, "spacing": l0, "layers": layers,

@@ -112,6 +112,11 @@ class DamBreak(_TankScene):
     name = "dam_break"
     Params = DamBreakParams
 
+    def velocity_scale(self, sim) -> float:
+        """U = sqrt(2 g H), H the column height (1 m/s without gravity)."""
+        g = self.config.fluid.gravity
+        return float(np.sqrt(2.0 * g * self.params.column_height)) if g > 0 else 1.0
+
     def build(self, ctx):
         pr = self.params
         l0 = pr.spacing
@@ -130,8 +135,7 @@ class DamBreak(_TankScene):
             ctx.gvec[:] = 0.0
             ctx.gvec[0] = g * np.sin(theta)
             ctx.gvec[-1] = -g * np.cos(theta)
-        u = float(np.sqrt(2.0 * g * pr.column_height)) if g > 0 else 1.0
-        return self._layout(ctx, counts, pr.column_height, u, ["front"],
+        return self._layout(ctx, counts, pr.column_height, self.velocity_scale(ctx), ["front"],
                             {"column_width": pr.column_width, "column_height": pr.column_height})
 
 
@@ -151,6 +155,12 @@ class Hydrostatic(_TankScene):
 
     name = "hydrostatic"
     Params = HydrostaticParams
+    example_config = {"scene": {"name": "hydrostatic", "spacing": 0.02, "tank_length": 0.2, "water_depth": 0.1, "tank_height": 0.2}}
+
+    def velocity_scale(self, sim) -> float:
+        """U = sqrt(2 g H), H the water depth (1 m/s without gravity)."""
+        g = self.config.fluid.gravity
+        return float(np.sqrt(2.0 * g * self.params.water_depth)) if g > 0 else 1.0
 
     def build(self, ctx):
         pr = self.params
@@ -161,6 +171,4 @@ class Hydrostatic(_TankScene):
         counts.append(_cells(pr.water_depth, l0, "scene.water_depth"))
         if pr.water_depth > pr.tank_height:
             raise ValueError("water_depth must not exceed tank_height")
-        g = self.config.fluid.gravity
-        u = float(np.sqrt(2.0 * g * pr.water_depth)) if g > 0 else 1.0
-        return self._layout(ctx, counts, pr.water_depth, u, ["tank"], {})
+        return self._layout(ctx, counts, pr.water_depth, self.velocity_scale(ctx), ["tank"], {})

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from mpsframe.errors import NumericalFailure
+
 
 def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=True) -> int:
     """Replace ``acc`` of the fluid by (u* - u^n)/dt with u* the implicit viscous solution.
@@ -42,7 +44,7 @@ def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=Tru
     extrapolate : bool, implicit extrapolated wall velocity (True) or prescribed
 
     Returns the largest CG iteration count of the components. Raises
-    :class:`mpsframe.simulation.NumericalFailure` when CG does not converge.
+    :class:`mpsframe.errors.NumericalFailure` when CG does not converge.
     """
     import scipy.sparse as sp
     from scipy.sparse.linalg import cg
@@ -59,7 +61,7 @@ def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=Tru
     wall_vel = 2.0 * st.velocity if extrapolate else st.velocity
     indptr, indices, data, bwall = sim.ops.viscous_matrix(
         st.position, wall_vel, st.kind, sim.nl.start, sim.nl.index, fl, row_of, mu, coef, mean,
-        sim.no_slip, extrapolate, sim.re_lap, sim.period)
+        sim.couplings.no_slip, extrapolate, sim.re_lap, sim.period)
     A = sp.csr_matrix((data, indices, indptr), shape=(m, m))
     M = sp.diags(1.0 / data[indptr[:-1]])
     u0 = st.velocity[fl]
@@ -75,8 +77,6 @@ def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=Tru
 
         x, info = cg(A, b[:, k], x0=guess[:, k], rtol=tol, atol=0.0, maxiter=maxiter, M=M, callback=cb)
         if info != 0:
-            from mpsframe.simulation import NumericalFailure
-
             raise NumericalFailure(f"implicit viscosity: CG did not converge in {maxiter} iterations (component {k})",
                                    sim.time, sim.steps)
         out[:, k] = x

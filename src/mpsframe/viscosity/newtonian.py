@@ -9,6 +9,7 @@ from numba import njit
 from pydantic import Field
 
 from mpsframe.components import Params, ViscosityModel
+from mpsframe.stages import StageFunction
 
 
 @njit(cache=True)
@@ -33,6 +34,8 @@ class NoViscosity(ViscosityModel):
     def add_acceleration(self, sim, acc) -> None:  # never called: needs_pass is False
         raise RuntimeError("the inviscid model has no viscous pass")
 
+    example_config = {"viscosity": {"model": "none"}}
+
 
 class NewtonianParams(Params):
     mu: float = Field(1.0e-3, ge=0, description="dynamic viscosity mu [Pa s]")
@@ -55,6 +58,7 @@ class NewtonianViscosity(ViscosityModel):
     Params = NewtonianParams
 
     def setup(self, sim) -> None:
+        self._alpha = 0.0  # artificial viscosity evaluated in this pass (adopted from a stabiliser)
         n, d = sim.state.capacity, sim.state.dim
         self._vv = np.zeros((n, d))
         self._shep = np.zeros((n, d))
@@ -81,25 +85,36 @@ class NewtonianViscosity(ViscosityModel):
         _extrapolated_velocity(st.velocity, self._shep, self._nonfluid, self._vv)
         return self._vv
 
-    fuses_artificial_viscosity = True
+    def stage_functions(self, sim) -> list:
+        return [StageFunction("forces", "viscous acceleration", lambda s: self.add_acceleration(s, s.acc),
+                              reads=("position", "velocity", "neighbours"), writes=("acceleration",),
+                              hosts={"artificial_viscosity": self._adopt_artificial_viscosity})]
 
-    def add_acceleration(self, sim, acc, artificial_viscosity: float = 0.0) -> None:
-        """Add nu <lap u>; with ``artificial_viscosity`` alpha > 0 also the artificial
-        viscosity, in the same neighbour pass (equal to the two separate passes to round-off)."""
+    def _adopt_artificial_viscosity(self, stabiliser) -> None:
+        """Evaluate the artificial viscosity of ``stabiliser`` inside this model's neighbour pass."""
+        self._alpha = stabiliser.params.alpha
+
+    def add_acceleration(self, sim, acc) -> None:
+        """Add nu <lap u>; with an adopted artificial viscosity (alpha > 0) also that term,
+        in the same neighbour pass (equal to the two separate passes to round-off)."""
         nu = self.params.mu / self.config.fluid.density
-        extrapolate = self.params.wall_velocity == "extrapolated" and sim.no_slip
+        no_slip = sim.couplings.no_slip
+        extrapolate = self.params.wall_velocity == "extrapolated" and no_slip
         vel = self._wall_velocities(sim) if extrapolate else sim.state.velocity
-        if artificial_viscosity > 0.0:
+        if self._alpha > 0.0:
             st = sim.state
             sim.ops.viscous_artificial_acceleration(
                 st.position, st.velocity, vel, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, sim.fluid_idx,
-                nu, sim.no_slip, sim.re_lap, sim.n0_lap, sim.lam, artificial_viscosity, sim.sound_speed, sim.l0,
+                nu, no_slip, sim.re_lap, sim.n0_lap, sim.lam, self._alpha, sim.sound_speed, sim.l0,
                 sim.re, sim.n0, sim.period, acc)
             return
         sim.ops.viscous_acceleration(
             sim.state.position, vel, sim.state.kind, sim.nl.start, sim.nl.index,
-            sim.fluid_idx, nu, sim.no_slip, sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc,
+            sim.fluid_idx, nu, no_slip, sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc,
         )
+
+    def reference_viscosity(self) -> float:
+        return self.params.mu
 
     def max_kinematic_viscosity(self, sim) -> float:
         return self.params.mu / self.config.fluid.density

@@ -32,6 +32,7 @@ from numba import njit
 from pydantic import Field, model_validator
 
 from mpsframe.components import Params, ViscosityModel
+from mpsframe import variables as var
 from mpsframe.state import FLUID
 
 
@@ -151,8 +152,7 @@ class VariableViscosity(ViscosityModel):
 
     needs_pass: ClassVar[bool] = True
     state_arrays: ClassVar[dict] = {"shear_rate": ((), np.float64), "viscosity": ((), np.float64)}
-    #: per-particle output variables this component adds (see Simulation)
-    output_variables: ClassVar[tuple] = ("viscosity",)
+    particle_variables = (var.particle("viscosity", "Pa s", "effective dynamic viscosity", always=True, state_array=True),)
 
     def __init__(self, params, config):
         super().__init__(params, config)
@@ -218,7 +218,7 @@ class VariableViscosity(ViscosityModel):
         Shepard mean of the fluid's mu_eff. Returns the velocity array to use.
         """
         st = sim.state
-        if not sim.no_slip:
+        if not sim.couplings.no_slip:
             return st.velocity
         vel = st.velocity
         if self.extrapolate:
@@ -242,7 +242,7 @@ class VariableViscosity(ViscosityModel):
         st = sim.state
         fl = sim.fluid_idx
         vv = self._wall_values(sim)
-        sim.ops.shear_rate(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, sim.no_slip,
+        sim.ops.shear_rate(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, sim.couplings.no_slip,
                            self.params.shear_rate_gradient == "corrected", sim.re, sim.n0, sim.period, self.gdot)
         self.update_viscosity(self.gdot, fl, self.mu)
         self._wall_viscosity(sim)
@@ -250,7 +250,7 @@ class VariableViscosity(ViscosityModel):
             self._implicit(sim, acc)
         else:
             sim.ops.variable_viscous_acceleration(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl,
-                                                  self.mu, self.config.fluid.density, self.mean, sim.no_slip,
+                                                  self.mu, self.config.fluid.density, self.mean, sim.couplings.no_slip,
                                                   sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc)
 
     def _implicit(self, sim, acc) -> None:
@@ -263,6 +263,30 @@ class VariableViscosity(ViscosityModel):
         self.cg_solves += 1
         self.cg_iterations += its
         self.cg_iterations_max = max(self.cg_iterations_max, its)
+
+    def reference_viscosity(self) -> float:
+        return self.params.mu_B
+
+    def yield_stress(self) -> float:
+        return self.params.tau_B or 0.0
+
+    def step_variables(self, sim) -> list:
+        if not self.params.implicit:
+            return []
+        return [var.step("viscous_cg_iterations_mean", "1", "mean CG iterations per implicit viscous solve since the previous frame"),
+                var.step("viscous_cg_iterations_max", "1", "max CG iterations per implicit viscous solve since the previous frame", dtype="i4"),
+                var.step("viscous_solve_s", "s", "wall time of the implicit viscous solves since the previous frame")]
+
+    def step_values(self, sim) -> dict:
+        if not self.params.implicit:
+            return {}
+        mean = self.cg_iterations / self.cg_solves if self.cg_solves else np.nan
+        return {"viscous_cg_iterations_mean": mean, "viscous_cg_iterations_max": self.cg_iterations_max,
+                "viscous_solve_s": self.solve_time_s}
+
+    def frame_written(self, sim) -> None:
+        self.cg_solves = self.cg_iterations = self.cg_iterations_max = 0
+        self.solve_time_s = 0.0
 
     def max_kinematic_viscosity(self, sim) -> float:
         """Largest effective kinematic viscosity max_i mu_i / rho [m2 s-1] for the

@@ -1,0 +1,15 @@
+"""Time-step limits and output times, shared by the run loop, restarts and solvers."""
+
+from __future__ import annotations
+
+#: the limits that can set dt, in the order of the ``dt_limit`` flag of the output file
+LIMITS = ("cfl", "acoustic", "viscous", "dt_max", "output_time")
+
+
+def advance_output_time(next_out: float, every: float, end: float) -> float:
+    """The output time after ``next_out``: ``next_out + every``, the last one ``end`` itself.
+
+    The run loop and a restart (:mod:`mpsframe.io.restart`) both step the output
+    times with this function, so that a restarted run lands on bit-identical times.
+    """
+    return min(next_out + every, end) if next_out < end else next_out + every
