@@ -21,19 +21,21 @@ kernel:
   re_laplacian: 3.1
 pressure:
   solver: ppe
+  # shared by both solvers (also used with --set pressure.solver=eos):
   beta: 0.97                  # free surface: n* < beta n0 -> p = 0 (Koshizuka & Oka 1996)
   surface_asymmetry: 0.2      # ... or n* < n0 and |sum r_ij w|/(n0 l0) > 0.2 (as the eos solver)
-  source: number_density      # gamma (n* - n0)/(n0 dt^2)
-  relaxation: 0.5             # gamma (Koshizuka-lab sample: 0.2; see docs/ppe.md)
-  compressibility: 4.5e-10    # alpha [Pa-1]
-  gravity_dt: 0.03            # default dt_max = min(l0/U, 0.03 sqrt(l0/g)) = 5.2e-4 s here
   clip_negative: true
-  preconditioner: jacobi
-  cg_backend: scipy           # scipy.sparse.linalg.cg (numba: the same CG compiled)
-  tolerance: 1.0e-8
-  maxiter: 5000
-  initial_guess: previous
-  clipped_step: reuse         # the step shortened to land on a frame reuses the last pressure
+  ppe:                        # read only with solver ppe (--set pressure.solver=eos ignores it)
+    source: number_density    # gamma (n* - n0)/(n0 dt^2)
+    relaxation: 0.5           # gamma (Koshizuka-lab sample: 0.2; see docs/ppe.md)
+    compressibility: 4.5e-10  # alpha [Pa-1]
+    gravity_dt: 0.03          # default dt_max = min(l0/U, 0.03 sqrt(l0/g)) = 5.2e-4 s here
+    preconditioner: jacobi
+    cg_backend: scipy         # scipy.sparse.linalg.cg (numba: the same CG compiled)
+    tolerance: 1.0e-8
+    maxiter: 5000
+    initial_guess: previous
+    clipped_step: reuse       # the step shortened to land on a frame reuses the last pressure
 stabilisation:
   gradient: difference        # p_j - p_hat_i (Koshizuka et al. 1998)
   artificial_viscosity: 0.1   # as configs/dam_break_wc.yaml (damps the rest-state noise, docs/ppe.md)

@@ -20,8 +20,9 @@ kernel:
   re_laplacian: 3.1
 pressure:
   solver: eos
-  gamma: 7.0
-  sound_speed_factor: 10.0    # c0 = 10 sqrt(2 g H)
+  eos:                        # read only with solver eos (--set pressure.solver=ppe ignores it)
+    gamma: 7.0
+    sound_speed_factor: 10.0  # c0 = 10 sqrt(2 g H)
 stabilisation:
   gradient: difference        # p_j - p_hat_i (Koshizuka et al. 1998)
   artificial_viscosity: 0.1   # Monaghan alpha, MPS form (acoustic damping)

@@ -32,7 +32,8 @@ viscosity:
 pressure:
   solver: eos
   surface_depth: 0.5          # free-surface particles at rho g l0/2
-  sound_speed: 10.0           # 5.8 x sqrt(g H): Mach 0.06 at 0.6 m/s, g H / c0^2 = 3 %; halves the artificial viscosity and the step count
+  eos:                        # read only with solver eos
+    sound_speed: 10.0         # 5.8 x sqrt(g H): Mach 0.06 at 0.6 m/s, g H / c0^2 = 3 %; halves the artificial viscosity and the step count
 boundaries:
   inflow:
     mode: auto

@@ -62,12 +62,12 @@ def test_errors_name_key_value_and_allowed(override, expect):
 
 
 def test_key_of_another_solver_lists_the_chosen_solvers_keys():
-    """A solver-specific key left in the file when --set switches the solver: exit-2 message
-    names the key and lists what the chosen solver takes."""
+    """A solver-specific key given flat (not in its pressure.eos subsection) when --set switches
+    the solver: exit-2 message names the key and lists what the chosen solver takes."""
     with pytest.raises(ConfigError) as exc:
-        load_config("configs/hydrostatic.yaml", [("pressure.solver", "ppe")])
+        load_config(None, [("pressure.gamma", 7.0), ("pressure.solver", "ppe")])
     msg = str(exc.value)
-    assert msg.startswith("pressure.surface_depth: given 0.5; unknown key; allowed here:"), msg
+    assert msg.startswith("pressure.gamma: given 7.0; unknown key; allowed here:"), msg
     assert "relaxation" in msg and "tolerance" in msg
 
 

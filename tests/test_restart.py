@@ -193,12 +193,12 @@ def _pressure_solvers():
 def test_restart_is_exact_for_every_pressure_solver(tmp_path, solver):
     """Contract: whatever state a pressure solver keeps between steps, a restart
     restores it (a resting tank, coarse, restarted after two frames). The tank of
-    configs/hydrostatic.yaml with only ``pressure.solver`` in its pressure section (the
-    shipped file sets an eos-only key)."""
+    configs/hydrostatic.yaml with its ``pressure.solver`` swapped (its other pressure key,
+    surface_depth, is shared by the solvers)."""
     import yaml
 
     raw = yaml.safe_load(open("configs/hydrostatic.yaml"))
-    raw["pressure"] = {"solver": solver}
+    raw["pressure"]["solver"] = solver
     cfg = tmp_path / "tank.yaml"
     cfg.write_text(yaml.safe_dump(raw))
     tank = {"scene.spacing": 0.02, "output.every": 0.01}

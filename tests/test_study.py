@@ -56,10 +56,14 @@ def test_selector_change_drops_base_keys_of_the_old_component(tmp_path):
     st = load_study({"base": str(ROOT / "configs" / "dam_break_wc.yaml"), "axes": {"pressure.solver": ["eos", "ppe"]},
                      "set": {"pressure.beta": 0.97}, "results": str(tmp_path / "r.nc")})
     eos, ppe = st.cases
-    assert eos.raw["pressure"]["gamma"] == 7.0 and not eos.notes
-    assert "gamma" not in ppe.raw["pressure"] and "sound_speed_factor" not in ppe.raw["pressure"]
+    assert eos.raw["pressure"]["eos"]["gamma"] == 7.0 and not eos.notes
+    assert "eos" not in ppe.raw["pressure"]  # the eos subsection (ignored by ppe anyway)
     assert ppe.raw["pressure"]["beta"] == 0.97  # set explicitly: kept
-    assert "pressure.gamma" in ppe.notes[0]
+    assert "pressure.eos" in ppe.notes[0]
+    # flat keys of the old solver (the layout before pressure.eos / pressure.ppe) are dropped too
+    st = load_study({"base": {"pressure": {"solver": "eos", "gamma": 7.0}}, "axes": {"pressure.solver": ["eos", "ppe"]},
+                     "results": str(tmp_path / "r2.nc")})
+    assert "gamma" not in st.cases[1].raw["pressure"] and "pressure.gamma" in st.cases[1].notes[0]
 
 
 @pytest.mark.parametrize("spec, match", [

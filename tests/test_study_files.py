@@ -36,8 +36,8 @@ def test_wc_vs_ppe_both_solvers_x_3_spacings_x_2_kernels():
         assert sorted({c.values["scene.spacing"] for c in cases}) == pytest.approx([A / 20, A / 14, A / 10])
         assert all(c.raw["time"]["end"] == 0.17 for c in cases)
     # each solver keeps its shipped settings
-    assert all("gamma" in c.raw["pressure"] for c in _sweep(st, "eos"))
-    assert all(c.raw["pressure"]["relaxation"] == 0.5 for c in _sweep(st, "ppe"))
+    assert all("gamma" in c.raw["pressure"]["eos"] for c in _sweep(st, "eos"))
+    assert all(c.raw["pressure"]["ppe"]["relaxation"] == 0.5 for c in _sweep(st, "ppe"))
     assert {n for n, _ in st.metrics} >= {"front_error", "time_to_failure"}
 
 
@@ -67,8 +67,9 @@ def test_stability_wc_courant_x_sound_speed_and_ppe_courant_x_spacing():
     assert len(wc) == 28 and len(ppe) == 15 and len(unc) == 15 and len(st.cases) == 58
     assert {c.raw["pressure"]["solver"] for c in wc} == {"eos"} and {c.raw["scene"]["spacing"] for c in wc} == {0.005715}
     assert {c.raw["pressure"]["solver"] for c in ppe + unc} == {"ppe"}
-    assert {c.raw["pressure"]["gravity_dt"] for c in ppe} == {0.03}
-    assert {c.raw["pressure"]["gravity_dt"] for c in unc} == {1.0}
+    # the flat key pressure.gravity_dt of the study sets the base's pressure.ppe.gravity_dt
+    assert {c.raw["pressure"]["ppe"]["gravity_dt"] for c in ppe} == {0.03}
+    assert {c.raw["pressure"]["ppe"]["gravity_dt"] for c in unc} == {1.0}
     assert min(c.values["pressure.sound_speed_factor"] for c in wc) < 1.0  # down to below the flow speed
 
 

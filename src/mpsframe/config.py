@@ -3,7 +3,9 @@
 The top-level model is assembled from the registry: each component kind's
 section is a discriminated union of the registered components' ``Params``
 models, keyed by the section's selector (``scene.name``, ``kernel.name``,
-``pressure.solver``, ``viscosity.model``). ``boundaries`` maps handler names to
+``pressure.solver``, ``viscosity.model``). The ``pressure`` section takes the
+chosen solver's own keys flat or in its subsection ``pressure.<solver>``
+(:mod:`mpsframe.pressure.sections`). ``boundaries`` maps handler names to
 their params; ``probes`` is a list of ``{name: ..., <params>}``.
 
 Every error is reported as one :class:`ConfigError` line: the dotted path, the
@@ -150,7 +152,9 @@ def build_model(registry=None):
 
 
 def set_dotted(data: dict, dotted: str, value) -> None:
-    keys = dotted.split(".")
+    from mpsframe.pressure.sections import override_path
+
+    keys = override_path(data, dotted.split("."))  # pressure.gamma into pressure.eos.gamma where the config has it
     cur = data
     for k in keys[:-1]:
         if not isinstance(cur.get(k), dict):
@@ -206,6 +210,8 @@ def _allowed_keys(path: str, raw: dict, model, registry) -> list[str]:
         except Exception:
             return []
         fields = [selector, *cls.model_fields]
+        if parts[0] == "pressure":  # the per-solver subsections (mpsframe.pressure.sections)
+            fields += [n for n in registry.names(kind) if n not in fields]
         rest = parts[1:]
     else:
         cls, fields, rest = model, None, parts
@@ -229,6 +235,11 @@ def _format_validation_error(exc: ValidationError, raw: dict, model=None, regist
         keys = _allowed_keys(path, raw, model, registry)
         if keys:
             allowed = f"unknown key; allowed here: {', '.join(keys)}"
+        parts = path.split(".")
+        if len(parts) == 2 and parts[0] == "pressure":  # a flat key of another solver
+            from mpsframe.pressure.sections import other_solver_hint
+
+            allowed += other_solver_hint(parts[1], (raw.get("pressure") or {}).get("solver"), registry)
     return f"{path}: given {json.dumps(given, default=str)}; {allowed}"
 
 
@@ -256,6 +267,9 @@ def validate_config(raw: dict, registry=None):
             raise ConfigError(
                 f"probes.{i}.name: given {json.dumps(probe.get('name'))}; registered probes: {', '.join(registry.names('probe'))}"
             )
+    from mpsframe.pressure.sections import normalise
+
+    raw["pressure"] = normalise(raw["pressure"], registry)  # pressure.eos / pressure.ppe subsections
     model = build_model(registry)
     try:
         return model.model_validate(raw)

@@ -23,7 +23,11 @@ with the source term b_i either
 
 Unknowns are the fluid and wall-layer particles with n*_i >= beta n0 (and, with
 ``surface_asymmetry``, not both n*_i < n0 and an asymmetric neighbourhood); the
-others (free surface) have the Dirichlet condition p = 0. Ghost particles are not
+others (free surface) have the Dirichlet condition p = p_s, with p_s = rho |g|
+``surface_depth`` l0 (0 by default; the same surface pressure as the eos solver's),
+and p_s is the floor of the clipped pressures. The system is solved for p - p_s
+(the MPS Laplacian of a constant is zero, so only the compressibility term moves
+to the right-hand side). Ghost particles are not
 in the system (they take their parent's pressure in WallBoundary.after_pressure).
 A cluster of unknowns that touches no Dirichlet particle gets its diagonal doubled.
 
@@ -47,20 +51,23 @@ from mpsframe.state import WALL
 
 
 class PPEParams(Params):
-    beta: float = Field(0.97, gt=0, lt=1, description="free-surface threshold: n* < beta n0 gives the Dirichlet condition p = 0 (Koshizuka & Oka 1996: 0.97)")
+    beta: float = Field(0.97, gt=0, lt=1, description="free-surface threshold: n* < beta n0 gives the Dirichlet condition p = p_s (0 by default, see surface_depth; Koshizuka & Oka 1996: 0.97)")
     source: Literal["number_density", "tanaka_masunaga"] = Field(
         "number_density",
         description="PPE source: number_density gamma (n* - n0)/(n0 dt^2) (Koshizuka & Oka 1996), or tanaka_masunaga -div u*/dt + gamma_m (n^k - n0)/(n0 dt^2) (Tanaka & Masunaga 2010)")
     surface_asymmetry: Optional[float] = Field(
         0.2, gt=0,
-        description="second free-surface criterion (fluid and wall layer): a particle with n* < n0 and neighbourhood asymmetry |sum r_ij w|/(n0 l0) above this gets p = 0 (Khayyer, Gotoh & Shao 2009's auxiliary criterion; the same as the eos solver's); null = off")
+        description="second free-surface criterion (fluid and wall layer): a particle with n* < n0 and neighbourhood asymmetry |sum r_ij w|/(n0 l0) above this gets the Dirichlet condition (Khayyer, Gotoh & Shao 2009's auxiliary criterion; the same as the eos solver's); null = off")
+    surface_depth: float = Field(
+        0.0, ge=0, le=1,
+        description="free-surface (Dirichlet) particles take p = rho |g| surface_depth l0 instead of 0 (and it is the floor of clipped and dry-wall pressures): their depth below the free surface in spacings, as for the eos solver (0 = the MPS convention)")
     relaxation: float = Field(0.5, gt=0, le=1.0, description="gamma of the number_density source (1 in Koshizuka & Oka 1996, which blows up in the dam-break collapse here; 0.2 in the Koshizuka-lab sample code, which lets the surge compress past checks.max_compression at the far-wall impact; docs/ppe.md)")
     mixed_relaxation: float = Field(0.01, ge=0, le=1.0, description="gamma_m of the number-density term of the tanaka_masunaga source")
     compressibility: float = Field(0.45e-9, ge=0, description="alpha [Pa-1]: alpha/dt^2 is added to the diagonal (Koshizuka-lab sample: 0.45e-9, water); 0 = incompressible")
     gravity_dt: float = Field(
         0.03, gt=0,
         description="default time.dt_max = min(l0/U, gravity_dt sqrt(l0/g)): the number-density source leaves a residual compression ~ g dt^2/(gamma l0) near walls, which destabilises the rest state above about 0.05 (Koshizuka-lab sample: 0.02); an explicit time.dt_max overrides it")
-    clip_negative: bool = Field(True, description="set negative solved pressures to 0 (Koshizuka et al. 1998)")
+    clip_negative: bool = Field(True, description="set negative solved pressures to 0 (Koshizuka et al. 1998); with surface_depth > 0, pressures below the surface pressure to it")
     preconditioner: Literal["jacobi", "none", "amg"] = Field(
         "jacobi", description="CG preconditioner: jacobi (inverse diagonal), none, or amg (pyamg smoothed aggregation, V-cycle; needs the optional pyamg)")
     cg_backend: Literal["scipy", "numba"] = Field(
@@ -202,7 +209,8 @@ class PPESolver(PressureSolver):
     """Projection-MPS pressure: Poisson equation with the MPS Laplacian, solved by CG.
 
     -(1/rho) <lap p>_i + (alpha/dt^2) p_i = b_i on fluid and wall-layer particles
-    with n*_i >= beta n0, p = 0 on the others (Koshizuka & Oka 1996; Koshizuka et
+    with n*_i >= beta n0, p = p_surface (0 by default, ``surface_depth``) on the
+    others (Koshizuka & Oka 1996; Koshizuka et
     al. 1998; seed eqs. 3.11-3.15). The matrix is assembled in numba straight into
     CSR arrays from the step's neighbour list (radius re_laplacian, constants
     n0_laplacian, lambda) and solved with ``scipy.sparse.linalg.cg``, Jacobi
@@ -215,6 +223,10 @@ class PPESolver(PressureSolver):
     ``pressure: solver`` (so that it keeps the solved value and only fills the
     ghosts); an explicit ``boundaries.wall.pressure: extrapolated`` is a config
     error.
+
+    Open boundaries (``inflow``, ``outflow``) are a config error: their ghost rows
+    are outside the system, so the outflow's known pressure would not be imposed
+    (see :meth:`_refuse_open_boundaries`).
 
     Per output frame (mean and max over the steps since the previous frame):
     ``cg_iterations_*``, ``cg_residual_*`` (final ||b - A p||/||b||), and
@@ -287,6 +299,31 @@ class PPESolver(PressureSolver):
         sim.stats.update(cg_iterations_mean=np.nan, cg_iterations_max=0, cg_residual_mean=np.nan,
                          cg_residual_max=np.nan, ppe_unknowns=0, ppe_floating=0, ppe_time_s=0.0,
                          ppe_solve_s=0.0)
+        #: pressure of the Dirichlet (free-surface) particles [Pa]: rho |g| surface_depth l0, as the eos solver's
+        self.p_surface = float(self.config.fluid.density * np.linalg.norm(sim.gvec) * self.params.surface_depth * sim.l0)
+        self._refuse_open_boundaries(sim)
+
+    @staticmethod
+    def _refuse_open_boundaries(sim) -> None:
+        """Open boundaries (inflow, outflow) are a config error with this solver.
+
+        Their ghost rows carry the boundary's pressure, but, like all ghosts, they are
+        outside the Poisson system (ppe_matrix takes fluid and wall-layer neighbours
+        only): the outflow's known pressure is not imposed and the rows at the open
+        ends see a zero-flux condition instead. Measured with --set pressure.solver=ppe:
+        the bed pressure at the outlet of configs/laminar_channel.yaml drifts from
+        0.9 to 0.12 rho g H in 3 steps (2.0 at 0.3 s, 0.05 at 0.5 s), and
+        configs/ice_sheet_short.yaml stops within 3 steps on compression at the outlet.
+        """
+        from mpsframe.boundaries.open import InflowBoundary, OutflowBoundary
+        from mpsframe.config import ConfigError
+
+        names = [b.name for b in getattr(sim, "boundaries", []) if isinstance(b, (InflowBoundary, OutflowBoundary))]
+        if names:
+            raise ConfigError(
+                f'pressure.solver: given "ppe"; the ppe solver does not support open boundaries (here {", ".join(names)}): '
+                "their ghost rows are outside its Poisson system, so the outflow's known pressure is not imposed; "
+                "use pressure.solver eos")
 
     def _reset(self):
         self._n = 0
@@ -327,8 +364,8 @@ class PPESolver(PressureSolver):
         (``unclipped``) it misses the part carried by the residual compression (the
         tank's bed reads 0.22 rho g H at the frames, docs/ppe.md); ``reuse``
         (default) applies the previous step's pressure over dt' (the free-surface
-        particles of this step set to 0), as long as the time stepped on a reused
-        pressure since the last solve stays below one unclipped dt.
+        particles of this step set to the surface pressure), as long as the time
+        stepped on a reused pressure since the last solve stays below one unclipped dt.
         """
         from mpsframe.simulation import LIMITS
 
@@ -426,7 +463,8 @@ class PPESolver(PressureSolver):
             # a compressed particle (n* >= n0) is never free surface: it needs its pressure
             interior &= (self.asymmetry[targets] <= pr.surface_asymmetry) | (st.number_density[targets] >= sim.n0)
         rows = targets[interior]
-        p[targets[~interior]] = 0.0
+        p_s = self.p_surface
+        p[targets[~interior]] = p_s
         m = rows.shape[0]
         its, res, nfloat = 0, 0.0, 0
         dt_s, reuse = self.source_time_step(sim)
@@ -442,6 +480,13 @@ class PPESolver(PressureSolver):
             A, diag, nfloat = assemble(sim, rows, row_of, pr.compressibility, dt_s)
             b = self.source(sim, rows, dt_s)
             x0 = p[rows].copy() if pr.initial_guess == "previous" else None
+            if p_s != 0.0:
+                # solve for p - p_s (zero on the Dirichlet particles): the Laplacian is unchanged,
+                # the compressibility term alpha p_s / dt^2 moves to the right-hand side
+                if pr.compressibility > 0.0:
+                    b = b - (pr.compressibility / (dt_s * dt_s)) * p_s
+                if x0 is not None:
+                    x0 -= p_s
             t1 = _time.perf_counter()
             x, its, res, info = self.solve(A, b, diag, x0)
             self._solve_time += _time.perf_counter() - t1
@@ -450,8 +495,10 @@ class PPESolver(PressureSolver):
                     f"pressure Poisson equation: CG did not converge (info {info}): relative residual {res:.3g} "
                     f"> pressure.tolerance {pr.tolerance:g} after {its} iterations (pressure.maxiter {pr.maxiter}, "
                     f"{m} unknowns, preconditioner {pr.preconditioner})", sim.time, sim.steps)
+            if p_s != 0.0:
+                x += p_s
             if pr.clip_negative:
-                np.maximum(x, 0.0, out=x)
+                np.maximum(x, p_s, out=x)
             p[rows] = x
         self._n += 1
         self._it_sum += its
