@@ -167,6 +167,8 @@ class PressureSolver(Component):
     c0: float = 0.0
     #: whether the solver reads the neighbourhood asymmetry of the number-density pass
     reads_surface_asymmetry: bool = False
+    #: whether inflow and outflow boundaries can run with this solver (they check it in their setup)
+    supports_open_boundaries: ClassVar[bool] = True
 
     def density_ratio(self, p):
         """n/n0 that this solver associates with pressure p (for prepared initial states)."""

@@ -3,7 +3,9 @@
 The top-level model is assembled from the registry: each component kind's
 section is a discriminated union of the registered components' ``Params``
 models, keyed by the section's selector (``scene.name``, ``kernel.name``,
-``pressure.solver``, ``viscosity.model``). ``boundaries`` maps handler names to
+``pressure.solver``, ``viscosity.model``). The ``pressure`` section takes the
+chosen solver's own keys flat or in its subsection ``pressure.<solver>``
+(:mod:`mpsframe.config_sections`). ``boundaries`` maps handler names to
 their params; ``probes`` is a list of ``{name: ..., <params>}``.
 
 Every error is reported as one :class:`ConfigError` line: the dotted path, the
@@ -20,9 +22,11 @@ from typing import Annotated, Any, Literal, Optional, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from mpsframe.errors import ConfigError, UnknownComponentError
+from mpsframe.errors import ConfigError, UnknownComponentError, allowed_text
 from mpsframe.fractional_step import FractionalStep
 from mpsframe.plugins import get_registry
+from mpsframe.config_sections import normalise as normalise_pressure
+from mpsframe.config_sections import other_solver_hint, override_path
 from mpsframe.stabilisation.collision import CollisionParams
 from mpsframe.stabilisation.shifting import ShiftingParams
 
@@ -140,7 +144,7 @@ def build_model(registry=None):
 
 
 def set_dotted(data: dict, dotted: str, value) -> None:
-    keys = dotted.split(".")
+    keys = override_path(data, dotted.split("."))  # pressure.gamma into pressure.eos.gamma where the config has it
     cur = data
     for k in keys[:-1]:
         if not isinstance(cur.get(k), dict):
@@ -158,18 +162,6 @@ def parse_override(item: str):
     except yaml.YAMLError:
         value = raw
     return key.strip(), value
-
-
-def _fmt_allowed(err) -> str:
-    t = err["type"]
-    ctx = err.get("ctx") or {}
-    if t == "extra_forbidden":
-        return "unknown key for the chosen component"
-    if t == "literal_error":
-        return f"allowed: {ctx.get('expected')}"
-    if t == "missing":
-        return "required key is missing"
-    return err["msg"]
 
 
 def _dotted(loc, raw: dict) -> str:
@@ -196,6 +188,8 @@ def _allowed_keys(path: str, raw: dict, model, registry) -> list[str]:
         except Exception:
             return []
         fields = [selector, *cls.model_fields]
+        if parts[0] == "pressure":  # the per-solver subsections (mpsframe.config_sections)
+            fields += [n for n in registry.names(kind) if n not in fields]
         rest = parts[1:]
     else:
         cls, fields, rest = model, None, parts
@@ -213,12 +207,15 @@ def _format_validation_error(exc: ValidationError, raw: dict, model=None, regist
     path = _dotted(err["loc"], raw)
     given = err.get("input")
     if err["type"] == "missing":
-        return f"{path}: {_fmt_allowed(err)}"
-    allowed = _fmt_allowed(err)
+        return f"{path}: {allowed_text(err)}"
+    allowed = allowed_text(err)
     if err["type"] == "extra_forbidden" and model is not None:
         keys = _allowed_keys(path, raw, model, registry)
         if keys:
             allowed = f"unknown key; allowed here: {', '.join(keys)}"
+        parts = path.split(".")
+        if len(parts) == 2 and parts[0] == "pressure":  # a flat key of another solver
+            allowed += other_solver_hint(parts[1], (raw.get("pressure") or {}).get("solver"), registry)
     return f"{path}: given {json.dumps(given, default=str)}; {allowed}"
 
 
@@ -250,6 +247,7 @@ def validate_config(raw: dict, registry=None):
                 given = item.get("name") if isinstance(item, dict) else item
                 raise ConfigError(f"{key}.{i}.name: given {json.dumps(given, default=str)}; registered {kind} components: "
                                   f"{', '.join(registry.names(kind))}")
+    raw["pressure"] = normalise_pressure(raw["pressure"], registry)  # pressure.eos / pressure.ppe subsections
     model = build_model(registry)
     try:
         cfg = model.model_validate(raw)

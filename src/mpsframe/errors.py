@@ -43,3 +43,16 @@ class UnknownComponentError(KeyError):
 
     def __str__(self):
         return self.args[0]
+
+
+def allowed_text(err: dict) -> str:
+    """What is allowed, for one error of a pydantic ``ValidationError.errors()`` list."""
+    t = err["type"]
+    ctx = err.get("ctx") or {}
+    if t == "extra_forbidden":
+        return "unknown key for the chosen component"
+    if t == "literal_error":
+        return f"allowed: {ctx.get('expected')}"
+    if t == "missing":
+        return "required key is missing"
+    return err["msg"]

@@ -176,6 +176,12 @@ class _OpenBoundary(BoundaryHandler):
     side: str = ""
 
     def _setup_common(self, sim):
+        solver = sim.pressure_solver
+        if not solver.supports_open_boundaries:
+            raise ConfigError(
+                f'pressure.solver: given "{solver.name}"; it does not support open boundaries (here {self.name}): '
+                "their ghost rows are outside its pressure system, so the outflow's known pressure is not imposed; "
+                "use pressure.solver eos")
         self.info = info = _geometry(sim, self.name)
         self.l0 = sim.l0
         self.rho = self.config.fluid.density
