@@ -41,6 +41,10 @@ nav:
       - Metrics: components/metric.md
   - Writing a plugin: plugins.md
   - Architecture: architecture.md
+  - Accuracy and stabilisation: accuracy.md
   - Validation: validation.md
+  - Projection MPS (PPE): ppe.md
   - Non-Newtonian fluids: rheology.md
+  - Open boundaries: open_boundaries.md
   - Studies and mpsframe validate: studies.md
+  - Benchmarks: benchmarks.md
