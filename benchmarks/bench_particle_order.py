@@ -33,7 +33,7 @@ def _time_passes(sim, pos, vel, pres, kind, nl, fluid):
     ops = sim.ops
 
     def viscous():
-        ops.viscous_artificial_acceleration(pos, vel, vel, kind, nl.start, nl.short_end, nl.index, fluid, 1e-6, True,
+        sim.viscosity.loops.viscous_artificial_acceleration(pos, vel, vel, kind, nl.start, nl.short_end, nl.index, fluid, 1e-6, True,
                                             sim.re_lap, sim.n0_lap, sim.lam, 0.1, sim.sound_speed, sim.l0, sim.re,
                                             sim.n0, sim.period, acc)
 
@@ -42,7 +42,7 @@ def _time_passes(sim, pos, vel, pres, kind, nl, fluid):
                                      nd_out, asym)
 
     def gradient():
-        ops.pressure_gradient_difference(pos, nl.start, nl.short_end, nl.index, fluid, pres, sim.re, sim.n0, sim.period,
+        sim.gradient.loops.pressure_gradient_difference(pos, nl.start, nl.short_end, nl.index, fluid, pres, sim.re, sim.n0, sim.period,
                                          grad)
 
     out = []

@@ -13,6 +13,7 @@ import pytest
 from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
+from tests._loops import all_loops
 from mpsframe.plugins import get_registry
 
 ALL = get_registry().names("kernel")
@@ -30,7 +31,7 @@ def lattice(dim, m=13, l0=0.1, jitter=0.0, seed=0):
 
 def setup(name, dim, jitter=0.0):
     k = get_registry().get("kernel", name)
-    ops = load_operators(k)
+    ops = all_loops(k)
     l0 = 0.1
     pos, targets = lattice(dim, l0=l0, jitter=jitter)
     re, re_lap = 2.1 * l0, 3.1 * l0
@@ -177,7 +178,7 @@ def test_fused_viscous_artificial_matches_separate_passes(dim, no_slip):
     """viscous_artificial_acceleration (one pass) equals viscous_acceleration followed by
     artificial_viscosity, to round-off, with wall neighbours (skipped under free slip)."""
     k = get_registry().get("kernel", "spiky")
-    ops = load_operators(k)
+    ops = all_loops(k)
     l0 = 0.1
     pos, tg = lattice(dim, m=9 if dim == 3 else 13, l0=l0, jitter=0.05)
     n = len(pos)

@@ -20,6 +20,7 @@ from mpsframe.analysis.metrics import martin_moyce_rms
 from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
+from tests._loops import all_loops
 from mpsframe.plugins import get_registry
 from mpsframe.pressure.ppe import PPEParams, PPESolver, assemble
 from tests.conftest import run
@@ -44,7 +45,7 @@ def lattice_sim(pos, kernel="spiky", rho=1.0, l0=0.1, re=2.1, re_lap=3.1):
                              short_radius=re * l0)
     st = SimpleNamespace(position=pos, kind=np.zeros(len(pos), np.int8))
     sim = SimpleNamespace(state=st, dim=dim, l0=l0, re=re * l0, re_lap=re_lap * l0, n0=n0, n0_lap=n0_lap,
-                          lam=lam, rho=rho, ops=load_operators(k), nl=nl, period=np.zeros(dim), dt=1e-3)
+                          lam=lam, rho=rho, ops=load_operators(k), kernel=k, nl=nl, period=np.zeros(dim), dt=1e-3)
     n = np.zeros(len(pos))
     sim.ops.number_density(pos, nl.start, nl.short_end, nl.index, np.arange(len(pos)), sim.re, sim.period, n)
     return sim, n
@@ -58,7 +59,7 @@ def block(dim, m, l0=0.1):
 def system(sim, rows, compressibility=0.0):
     row_of = np.full(sim.state.position.shape[0], -1, np.int64)
     row_of[rows] = np.arange(len(rows))
-    return assemble(sim, rows, row_of, compressibility, sim.dt)
+    return assemble(sim, all_loops(sim.kernel), rows, row_of, compressibility, sim.dt)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

@@ -18,6 +18,7 @@ from mpsframe.config import ConfigError, load_config
 from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
+from tests._loops import all_loops
 from mpsframe.plugins import get_registry
 from mpsframe.simulation import Simulation
 from mpsframe.state import FLUID
@@ -35,7 +36,7 @@ def _lattice(dim, m=11, l0=0.1, jitter=0.0):
 
 def _shear(dim, A, corrected, jitter=0.0):
     k = get_registry().get("kernel", "spiky")
-    ops = load_operators(k)
+    ops = all_loops(k)
     l0 = 0.1
     pos, tg = _lattice(dim, l0=l0, jitter=jitter)
     n0, _, _ = lattice_constants(k, dim, l0, 2.1, 3.1)
@@ -167,7 +168,7 @@ def test_implicit_matrix_is_symmetric_positive_definite_and_matches_explicit():
     fl = sim.fluid_idx
     row_of = np.full(st.capacity, -1, np.int64)
     row_of[fl] = np.arange(fl.size)
-    ip, ix, data, _ = sim.ops.viscous_matrix(st.position, 2 * st.velocity, st.kind, sim.nl.start, sim.nl.index, fl,
+    ip, ix, data, _ = sim.viscosity.loops.viscous_matrix(st.position, 2 * st.velocity, st.kind, sim.nl.start, sim.nl.index, fl,
                                              row_of, vm.mu, 1e-3, 0, True, True, sim.re_lap, sim.period)
     A = sp.csr_matrix((data, ix, ip), shape=(fl.size, fl.size)).toarray()
     np.testing.assert_allclose(A, A.T, atol=1e-14)
@@ -175,7 +176,7 @@ def test_implicit_matrix_is_symmetric_positive_definite_and_matches_explicit():
     # with a tiny dt the implicit viscous acceleration equals the explicit one
     exp = np.zeros_like(st.velocity)
     vv = vm._wall_values(sim)
-    sim.ops.variable_viscous_acceleration(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, vm.mu, 1000.0,
+    sim.viscosity.loops.variable_viscous_acceleration(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, vm.mu, 1000.0,
                                           0, True, sim.re_lap, sim.n0_lap, sim.lam, sim.period, exp)
     np.testing.assert_allclose(acc[fl], exp[fl], rtol=1e-3, atol=1e-6 * np.abs(exp[fl]).max())
 
@@ -187,7 +188,7 @@ def test_constant_viscosity_with_prescribed_walls_is_the_newtonian_term():
     a1 = np.zeros_like(st.velocity)
     sim.viscosity.add_acceleration(sim, a1)
     a2 = np.zeros_like(st.velocity)
-    sim.ops.viscous_acceleration(st.position, st.velocity, st.kind, sim.nl.start, sim.nl.index, sim.fluid_idx,
+    all_loops(sim.kernel).viscous_acceleration(st.position, st.velocity, st.kind, sim.nl.start, sim.nl.index, sim.fluid_idx,
                                  0.5 / 1000.0, True, sim.re_lap, sim.n0_lap, sim.lam, sim.period, a2)
     np.testing.assert_allclose(a1[sim.fluid_idx], a2[sim.fluid_idx], rtol=1e-10, atol=1e-14)
 

@@ -15,6 +15,7 @@ from mpsframe.config import ConfigError, load_config
 from mpsframe.kernels.lattice import lattice_constants
 from mpsframe.neighbors import build_neighbor_list
 from mpsframe.operators import load_operators
+from tests._loops import all_loops
 from mpsframe.plugins import get_registry
 from mpsframe.simulation import Simulation
 
@@ -33,7 +34,7 @@ def _lattice(dim, m=11, rows=None):
 
 def _shift(name, pos, targets, diffusivity=1e-3, surface=0.97, max_shift=0.5 * L0):
     k = get_registry().get("kernel", name)
-    ops = load_operators(k)
+    ops = all_loops(k)
     dim = pos.shape[1]
     re = 2.1 * L0
     n0 = lattice_constants(k, dim, L0, 2.1, 3.1)[0]

@@ -6,7 +6,7 @@ from the on-disk cache) the first time a simulation needs them.
 
 import os as _os
 
-__version__ = "0.1.0"
+from mpsframe._version import __version__
 
 # numba's OpenMP layer spin-waits between parallel regions by default, which made a
 # run 40x slower when the other core was busy (DESIGN.md section 6): wait passively.

@@ -86,10 +86,10 @@ def _cmd_schema(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    import mpsframe
+    from mpsframe._version import __version__
 
     parser = argparse.ArgumentParser(prog="mpsframe", description="Moving Particle Semi-implicit simulations")
-    parser.add_argument("--version", action="version", version=f"mpsframe {mpsframe.__version__}")
+    parser.add_argument("--version", action="version", version=f"mpsframe {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a simulation (default: the Martin & Moyce dam break)")
     p.add_argument("config", nargs="?", help="YAML config file")

@@ -162,6 +162,8 @@ class PressureSolver(Component):
     """
 
     acoustic: ClassVar[bool] = True
+    #: what ``compute`` does, as ``--explain`` prints it
+    computes: ClassVar[str] = "pressure"
     p_surface: float = 0.0
     #: the sound speed c0 [m s-1], set by the Simulation before the scene is built
     c0: float = 0.0
@@ -183,7 +185,7 @@ class PressureSolver(Component):
 
     def stage_functions(self, sim) -> list[StageFunction]:
         reads = ("number_density", "velocity", "neighbours") + (("surface_asymmetry",) if self.reads_surface_asymmetry else ())
-        return [StageFunction("pressure", "pressure", self.compute, reads=reads, writes=("pressure",))]
+        return [StageFunction("pressure", self.computes, self.compute, reads=reads, writes=("pressure",))]
 
 
 class ViscosityModel(Component):

@@ -345,10 +345,16 @@ def load_yaml(path) -> dict:
 def load_config(path=None, overrides=(), registry=None):
     """Load YAML (or the default dam break when ``path`` is None), apply ``--set`` overrides, validate."""
     raw = load_yaml(path) if path else default_raw()
+    apply_overrides(raw, overrides)
+    return validate_config(raw, registry)
+
+
+def apply_overrides(raw: dict, overrides) -> dict:
+    """Apply ``--set`` overrides (``"key=value"`` strings or ``(key, value)`` pairs) to a raw config."""
     for item in overrides:
         key, value = item if isinstance(item, tuple) else parse_override(item)
         set_dotted(raw, key, value)
-    return validate_config(raw, registry)
+    return raw
 
 
 def default_raw() -> dict:

@@ -110,12 +110,12 @@ def get_registry(reload: bool = False) -> Registry:
     """The process-wide registry: built-ins plus every installed entry-point plugin."""
     global _registry
     if _registry is None or reload:
-        import mpsframe
+        from mpsframe._version import __version__
 
         reg = Registry()
         # the built-in components are a plugin like any other, loaded by module name
         # (as entry points are): the registry depends on no component module
-        reg.register_plugin(importlib.import_module(BUILTIN_PLUGIN), f"mpsframe {mpsframe.__version__}")
+        reg.register_plugin(importlib.import_module(BUILTIN_PLUGIN), f"mpsframe {__version__}")
         _load_entry_points(reg)
         _registry = reg
     return _registry

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpsframe import integrate
-from mpsframe.config import (config_differences, gradient_choice, load_config, parse_override, set_dotted,
-                             stabiliser_choices, validate_config)
+from mpsframe.config import (apply_overrides, config_differences, gradient_choice, load_config, stabiliser_choices,
+                             validate_config)
 from mpsframe.couplings import Couplings
 from mpsframe.errors import ConfigError, NumericalFailure, RestartError
 from mpsframe.fractional_step import FractionalStep
@@ -451,10 +451,7 @@ def restart_simulation(restart_path, config_path=None, overrides=(), frame=None,
     """
     old = file_config(restart_path)
     if config_path is None:
-        raw = copy.deepcopy({k: v for k, v in old.items() if k != "derived"})
-        for item in overrides:
-            key, value = item if isinstance(item, tuple) else parse_override(item)
-            set_dotted(raw, key, value)
+        raw = apply_overrides(copy.deepcopy({k: v for k, v in old.items() if k != "derived"}), overrides)
         cfg = validate_config(raw)
     else:
         cfg = load_config(config_path, overrides)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -10,6 +11,7 @@ from pydantic import Field
 
 from mpsframe.components import BoundaryHandler, Params
 from mpsframe.errors import ConfigError
+from mpsframe.operators.generate import load_loops
 from mpsframe.state import GHOST, WALL
 
 
@@ -24,6 +26,9 @@ class WallParams(Params):
     ghost_pressure: Literal["hydrostatic", "copy"] = Field(
         "hydrostatic", description="ghost pressure from its wall-layer parent: copied, or plus rho g times the depth below it"
     )
+
+
+LOOPS = Path(__file__).with_name("wall_loops.py")
 
 
 @njit(cache=True)
@@ -55,6 +60,7 @@ class WallBoundary(BoundaryHandler):
     hook_names = {**BoundaryHandler.hook_names, "after_pressure": "wall-layer and ghost pressures"}
 
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         kind = sim.state.kind
         self.walls = np.nonzero(kind == WALL)[0]
         self.ghosts = np.nonzero(kind == GHOST)[0]
@@ -74,7 +80,7 @@ class WallBoundary(BoundaryHandler):
         st = sim.state
         rho = self.config.fluid.density
         if self.params.pressure == "extrapolated":
-            sim.ops.wall_pressure_extrapolated(st.position, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, self.walls,
+            self.loops.wall_pressure_extrapolated(st.position, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, self.walls,
                                                st.pressure, rho, sim.gvec, sim.re, sim.period, st.pressure)
         p_s = sim.couplings.surface_pressure
         if p_s > 0.0:

@@ -13,7 +13,7 @@ import time as _time
 import netCDF4
 import numpy as np
 
-import mpsframe
+from mpsframe._version import __version__
 from mpsframe.errors import RestartError
 from mpsframe.io.restart import RestartVariables
 
@@ -71,13 +71,13 @@ class NetCDFWriter:
         self.restart = RestartVariables(ds, sim, self.variables)
         ds.Conventions = "CF-1.8"
         ds.title = "mpsframe particle simulation"
-        ds.mpsframe_version = mpsframe.__version__
+        ds.mpsframe_version = __version__
         ds.config = json.dumps(sim.resolved_config, default=float)
         ds.status = "running"
         ds.steps = 0
         ds.wall_time_s = 0.0
         ds.setup_time_s = 0.0
-        ds.history = f"created {_time.strftime('%Y-%m-%dT%H:%M:%S')} by mpsframe {mpsframe.__version__}"
+        ds.history = f"created {_time.strftime('%Y-%m-%dT%H:%M:%S')} by mpsframe {__version__}"
         self.frames = 0
         ds.sync()
 
@@ -117,7 +117,7 @@ class NetCDFWriter:
         ds.status = "running"
         ds.restart_step = int(info.steps)
         ds.history = ((ds.getncattr("history") if "history" in ds.ncattrs() else "") + f"\nrestarted at frame {info.frame} (t = {info.time!r} s, "
-                      f"step {info.steps}) {_time.strftime('%Y-%m-%dT%H:%M:%S')} by mpsframe {mpsframe.__version__}")
+                      f"step {info.steps}) {_time.strftime('%Y-%m-%dT%H:%M:%S')} by mpsframe {__version__}")
         self.frames = frame
         ds.sync()
 

@@ -393,8 +393,14 @@ def file_config(path) -> dict:
         raise RestartError(f"restart file {str(path)!r} does not exist")
     try:
         with netCDF4.Dataset(str(path), "r") as ds:
-            return json.loads(ds.getncattr("config"))
-    except (OSError, AttributeError, ValueError) as exc:
+            text = ds.getncattr("config") if "config" in ds.ncattrs() else None
+    except OSError as exc:
+        raise RestartError(f"restart file {str(path)!r} cannot be read: {exc}") from None
+    if text is None:
+        raise RestartError(f"restart file {str(path)!r}: no config attribute (not an mpsframe output file)")
+    try:
+        return json.loads(text)
+    except ValueError as exc:
         raise RestartError(f"restart file {str(path)!r}: no readable config attribute ({exc})") from None
 
 

@@ -25,7 +25,7 @@ import re
 import sys
 from pathlib import Path
 
-import mpsframe
+from mpsframe._version import __version__
 
 _CORE_TEMPLATE = Path(__file__).with_name("mps.py")
 #: kernel-independent inline helpers every template may import; their source is part of the cache key
@@ -89,7 +89,7 @@ def load_loops(template, kernel):
     if strict:
         text = _FASTMATH_LINE.sub("FASTMATH = False  # FASTMATH-FLAGS (MPSFRAME_FASTMATH=0)", text)
     source = _KERNEL_LINE.sub(f"from {module_name} import {func_name} as weight  # KERNEL-IMPORT", text, count=1)
-    digest = hashlib.sha1((source + mpsframe.__version__ + _HELPERS.read_text() + _kernel_source(kernel)).encode()).hexdigest()[:12]
+    digest = hashlib.sha1((source + __version__ + _HELPERS.read_text() + _kernel_source(kernel)).encode()).hexdigest()[:12]
     safe = "".join(ch if ch.isalnum() else "_" for ch in f"{template.stem}_{module_name}_{func_name}")
     name = f"mpsframe_loops_{safe}_{digest}"
     path = cache_dir() / f"{name}.py"

@@ -14,7 +14,7 @@ STORAGE = 3
 
 
 @njit(cache=True, inline="always")
-def _sep(pos, i, j, period, dx):
+def sep(pos, i, j, period, dx):
     """Fill dx = r_j - r_i (minimum image) and return |dx|**2."""
     r2 = 0.0
     for k in range(pos.shape[1]):
@@ -27,7 +27,7 @@ def _sep(pos, i, j, period, dx):
 
 
 @njit(cache=True, inline="always")
-def _sep3(pos, i, j, period):
+def sep3(pos, i, j, period):
     """(x, y, z, r**2) of r_ij = r_j - r_i (minimum image; z = 0 in 2D), as scalars so
     that parallel loops need no shared scratch array."""
     x = pos[j, 0] - pos[i, 0]
@@ -45,7 +45,7 @@ def _sep3(pos, i, j, period):
 
 
 @njit(cache=True, inline="always")
-def _p_hat(pos, i, first, last, index, p, re2, period):
+def p_hat(pos, i, first, last, index, p, re2, period):
     """p_hat_i = min(p_i, p_j for index[first:last] within re) (Koshizuka et al. 1998).
 
     A scalar sweep: the separation is needed only for the few j with p_j below the
@@ -54,14 +54,14 @@ def _p_hat(pos, i, first, last, index, p, re2, period):
     for m in range(first, last):
         j = index[m]
         if p[j] < ph:
-            x, y, z, r2 = _sep3(pos, i, j, period)
+            x, y, z, r2 = sep3(pos, i, j, period)
             if r2 < re2:
                 ph = p[j]
     return ph
 
 
 @njit(cache=True, inline="always")
-def _approach(vel, j, u0, u1, u2, x, y, z, d):
+def approach(vel, j, u0, u1, u2, x, y, z, d):
     """u_ij . r_ij of the pair (i, j), with u_i = (u0, u1, u2): negative when approaching."""
     dot = (vel[j, 0] - u0) * x + (vel[j, 1] - u1) * y
     if d == 3:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal, Optional
 
 import numpy as np
@@ -9,6 +10,9 @@ from numba import njit
 from pydantic import Field
 
 from mpsframe.components import Params, PressureSolver
+from mpsframe.operators.generate import load_loops
+
+LOOPS = Path(__file__).with_name("eos_loops.py")
 
 
 class EOSParams(Params):
@@ -99,6 +103,7 @@ class EOSSolver(PressureSolver):
 
     name = "eos"
     Params = EOSParams
+    computes = "Tait equation of state"
     acoustic = True
 
     example_config = {"pressure": {"solver": "eos", "number_density": "continuity"}}
@@ -113,6 +118,7 @@ class EOSSolver(PressureSolver):
         return float(pr.sound_speed) if pr.sound_speed else pr.sound_speed_factor * velocity_scale
 
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         self.c0 = sim.sound_speed
         #: pressure of free-surface particles [Pa]: rho |g| surface_depth l0
         self.p_surface = float(self.config.fluid.density * np.linalg.norm(sim.gvec) * self.params.surface_depth * sim.l0)
@@ -137,7 +143,7 @@ class EOSSolver(PressureSolver):
         # the asymmetry was filled by the number-density pass (``couplings.surface_asymmetry``)
         amax = pr.surface_asymmetry if pr.surface_asymmetry is not None else np.inf
         if pr.number_density == "continuity":
-            sim.ops.continuity_number_density(
+            self.loops.continuity_number_density(
                 st.position, st.velocity, st.kind, sim.nl.start, sim.nl.index, sim.fluid_idx, self.n_ev,
                 sim.re, sim.re_lap, sim.n0, sim.n0_lap, sim.lam, pr.diffusion * sim.l0 * self.c0, self.c0,
                 sim.gvec, sim.dt, sim.period)

@@ -40,6 +40,7 @@ Measurements and the choices behind the defaults: docs/ppe.md.
 from __future__ import annotations
 
 import time as _time
+from pathlib import Path
 from typing import ClassVar, Literal, Optional
 
 import numpy as np
@@ -49,8 +50,11 @@ from pydantic import Field
 from mpsframe import variables as var
 from mpsframe.components import Params, PressureSolver
 from mpsframe.errors import ConfigError, NumericalFailure
+from mpsframe.operators.generate import load_loops
 from mpsframe.state import WALL
 from mpsframe.timestep import LIMITS
+
+LOOPS = Path(__file__).with_name("ppe_loops.py")
 
 
 class PPEParams(Params):
@@ -184,7 +188,7 @@ def _import_pyamg():
     return pyamg
 
 
-def assemble(sim, rows, row_of, compressibility=0.0, dt=None):
+def assemble(sim, loops, rows, row_of, compressibility=0.0, dt=None):
     """Assemble the PPE matrix for ``rows`` as a scipy CSR matrix.
 
     A = -(1/rho) <lap> + (alpha/dt**2) I restricted to the unknowns, with the
@@ -195,7 +199,7 @@ def assemble(sim, rows, row_of, compressibility=0.0, dt=None):
 
     st = sim.state
     coef = 2.0 * sim.dim / (sim.lam * sim.n0_lap * sim.rho)
-    indptr, indices, data, diag, touches = sim.ops.ppe_matrix(
+    indptr, indices, data, diag, touches = loops.ppe_matrix(
         st.position, st.kind, sim.nl.start, sim.nl.index, rows, row_of, sim.re_lap, coef, sim.period)
     if compressibility > 0.0:
         diag += compressibility / (dt if dt is not None else sim.dt) ** 2
@@ -240,6 +244,7 @@ class PPESolver(PressureSolver):
 
     name = "ppe"
     Params = PPEParams
+    computes = "pressure Poisson equation (CG)"
     acoustic: ClassVar[bool] = False
     #: open boundaries' ghost rows are outside the Poisson system (ppe_matrix takes fluid and
     #: wall-layer neighbours only), so the outflow's known pressure would not be imposed.
@@ -286,6 +291,7 @@ class PPESolver(PressureSolver):
         return dict(self.stats)
 
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         st = sim.state
         # the wall layer's pressure is an unknown of the Poisson equation
         sim.couplings.claim_wall_pressure(f"pressure solver {self.name!r}")
@@ -454,7 +460,7 @@ class PPESolver(PressureSolver):
             row_of = self.row_of
             row_of.fill(-1)
             row_of[rows] = np.arange(m)
-            A, diag, nfloat = assemble(sim, rows, row_of, pr.compressibility, dt_s)
+            A, diag, nfloat = assemble(sim, self.loops, rows, row_of, pr.compressibility, dt_s)
             b = self.source(sim, rows, dt_s)
             x0 = p[rows].copy() if pr.initial_guess == "previous" else None
             if p_s != 0.0:

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from pydantic import Field
 
 from mpsframe.components import Params, Stabiliser
+from mpsframe.operators.generate import load_loops
 from mpsframe.stages import StageFunction
+
+
+LOOPS = Path(__file__).with_name("artificial_viscosity_loops.py")
 
 
 class ArtificialViscosityParams(Params):
@@ -28,11 +34,14 @@ class ArtificialViscosity(Stabiliser):
     Params = ArtificialViscosityParams
     example_config = {"stabilisers": [{"name": "artificial_viscosity", "alpha": 0.05}]}
 
+    def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
+
     def stage_functions(self, sim) -> list:
         return [StageFunction("forces", "artificial viscosity", self.apply, reads=("position", "velocity", "neighbours"),
                               writes=("acceleration",), pair_term="artificial_viscosity")]
 
     def apply(self, sim) -> None:
         st, nl = sim.state, sim.nl
-        sim.ops.artificial_viscosity(st.position, st.velocity, st.kind, nl.start, nl.short_end, nl.index, sim.fluid_idx,
+        self.loops.artificial_viscosity(st.position, st.velocity, st.kind, nl.start, nl.short_end, nl.index, sim.fluid_idx,
                                      self.params.alpha, sim.sound_speed, sim.l0, sim.re, sim.n0, sim.period, sim.acc)

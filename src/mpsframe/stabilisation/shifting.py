@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from pydantic import Field
 
 from mpsframe import integrate
 from mpsframe import variables as var
 from mpsframe.components import Params, Stabiliser
+from mpsframe.operators.generate import load_loops
 from mpsframe.stages import StageFunction
+
+
+LOOPS = Path(__file__).with_name("shifting_loops.py")
 
 
 class ShiftingParams(Params):
@@ -42,6 +48,7 @@ class ParticleShifting(Stabiliser):
     example_config = {"stabilisers": [{"name": "shifting"}]}
 
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         self.shift = np.zeros((sim.state.capacity, sim.dim))
         self.shift_max = 0.0
 
@@ -65,7 +72,7 @@ class ParticleShifting(Stabiliser):
         if umax is None:  # a step not preceded by compute_dt
             umax = float(integrate.max_speed(st.velocity, sim.fluid_idx))
         diffusivity = sh.coefficient * sim.l0 * umax * sim.dt
-        sim.ops.particle_shift(st.position, st.kind, st.number_density, nl.start, nl.short_end, nl.index, sim.fluid_idx,
+        self.loops.particle_shift(st.position, st.kind, st.number_density, nl.start, nl.short_end, nl.index, sim.fluid_idx,
                                sim.re, sim.n0, diffusivity, sh.surface_threshold * sim.n0, sh.max_shift * sim.l0,
                                sim.period, self.shift)
         moved = integrate.displace(st.position, self.shift, sim.fluid_idx) / sim.l0

@@ -94,7 +94,7 @@ def build_dataset(study, records: dict, metric_outputs: dict | None = None):
     """
     import xarray as xr
 
-    import mpsframe
+    from mpsframe._version import __version__
 
     cases = [c for c in study.cases if c.case_id in records]
     if metric_outputs is None:
@@ -142,7 +142,7 @@ def build_dataset(study, records: dict, metric_outputs: dict | None = None):
                            for n, a in study.sweep_axes().items()}),
         metrics=json.dumps(list(dict.fromkeys(m.name for m in study.metric_instances()))),
         cases_total=len(study.cases),
-        mpsframe_version=mpsframe.__version__,
+        mpsframe_version=__version__,
         host=socket.gethostname(),
         cpu_count=os.cpu_count() or 0,
         updated=time.strftime("%Y-%m-%dT%H:%M:%S"),

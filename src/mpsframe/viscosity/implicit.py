@@ -10,7 +10,7 @@ coefficients, one Picard step), and wall/ghost neighbours at their prescribed
 velocity. The matrix is symmetric positive definite (strictly diagonally
 dominant): Jacobi-preconditioned conjugate gradient, ``scipy.sparse.linalg.cg``.
 The CSR arrays are built in numba straight from the step's neighbour list
-(``ops.viscous_matrix``). The scheme is unconditionally stable for the linear
+(``viscous_matrix``). The scheme is unconditionally stable for the linear
 diffusion problem, so the time step is set by the CFL and acoustic limits only.
 """
 
@@ -21,7 +21,7 @@ import numpy as np
 from mpsframe.errors import NumericalFailure
 
 
-def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=True) -> int:
+def solve_viscous_step(sim, loops, mu, mean, acc, row_of, tol, maxiter, extrapolate=True) -> int:
     """Replace ``acc`` of the fluid by (u* - u^n)/dt with u* the implicit viscous solution.
 
     Wall and ghost neighbours j enter with mu_ij = mu_j (set by the caller) and,
@@ -36,6 +36,7 @@ def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=Tru
     Parameters
     ----------
     sim : the Simulation (positions r^n, velocities u^n, dt, neighbour list)
+    loops : the viscosity loops (:mod:`mpsframe.viscosity.loops`) specialised for the kernel
     mu : (N,) effective dynamic viscosity [Pa s] (fluid and wall entries used)
     mean : int, pairwise mean of mu (0 harmonic, 1 arithmetic, 2 geometric)
     acc : (N, d) accelerations so far [m s-2]; updated in place for the fluid
@@ -59,7 +60,7 @@ def solve_viscous_step(sim, mu, mean, acc, row_of, tol, maxiter, extrapolate=Tru
     row_of[fl] = np.arange(m)
     coef = dt * 2.0 * sim.dim / (sim.lam * sim.n0_lap * sim.config.fluid.density)
     wall_vel = 2.0 * st.velocity if extrapolate else st.velocity
-    indptr, indices, data, bwall = sim.ops.viscous_matrix(
+    indptr, indices, data, bwall = loops.viscous_matrix(
         st.position, wall_vel, st.kind, sim.nl.start, sim.nl.index, fl, row_of, mu, coef, mean,
         sim.couplings.no_slip, extrapolate, sim.re_lap, sim.period)
     A = sp.csr_matrix((data, indices, indptr), shape=(m, m))

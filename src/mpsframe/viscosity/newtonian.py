@@ -9,7 +9,9 @@ from numba import njit
 from pydantic import Field
 
 from mpsframe.components import Params, ViscosityModel
+from mpsframe.operators.generate import load_loops
 from mpsframe.stages import StageFunction
+from mpsframe.viscosity.common import LOOPS, fluid_near_walls, nonfluid_sublist
 
 
 @njit(cache=True)
@@ -58,6 +60,7 @@ class NewtonianViscosity(ViscosityModel):
     Params = NewtonianParams
 
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         self._alpha = 0.0  # artificial viscosity evaluated in this pass (adopted from a stabiliser)
         n, d = sim.state.capacity, sim.state.dim
         self._vv = np.zeros((n, d))
@@ -70,8 +73,6 @@ class NewtonianViscosity(ViscosityModel):
         u_w = 2 v_w - <u>_w with <u>_w the Shepard mean of the fluid velocity within
         re_laplacian (Adami, Hu & Adams 2012, eqs. 22-23), so that the profile
         continues antisymmetrically into the wall and u = v_w at the wall surface."""
-        from mpsframe.viscosity.rheology import fluid_near_walls, nonfluid_sublist
-
         st = sim.state
         if sim.nl is not self._nl_seen:
             self._nl_seen = sim.nl
@@ -80,7 +81,7 @@ class NewtonianViscosity(ViscosityModel):
             # the wall/ghost neighbours of the near-wall fluid only (same order as the list)
             self._wall_start, self._wall_index = nonfluid_sublist(st.kind, sim.nl.start, sim.nl.index, self._near,
                                                                   st.kind.shape[0])
-        sim.ops.wall_shepard(st.position, st.velocity, st.kind, self._wall_start, self._wall_index, self._near,
+        self.loops.wall_shepard(st.position, st.velocity, st.kind, self._wall_start, self._wall_index, self._near,
                              sim.re_lap, sim.period, self._shep, self._den)
         _extrapolated_velocity(st.velocity, self._shep, self._nonfluid, self._vv)
         return self._vv
@@ -103,12 +104,12 @@ class NewtonianViscosity(ViscosityModel):
         vel = self._wall_velocities(sim) if extrapolate else sim.state.velocity
         if self._alpha > 0.0:
             st = sim.state
-            sim.ops.viscous_artificial_acceleration(
+            self.loops.viscous_artificial_acceleration(
                 st.position, st.velocity, vel, st.kind, sim.nl.start, sim.nl.short_end, sim.nl.index, sim.fluid_idx,
                 nu, no_slip, sim.re_lap, sim.n0_lap, sim.lam, self._alpha, sim.sound_speed, sim.l0,
                 sim.re, sim.n0, sim.period, acc)
             return
-        sim.ops.viscous_acceleration(
+        self.loops.viscous_acceleration(
             sim.state.position, vel, sim.state.kind, sim.nl.start, sim.nl.index,
             sim.fluid_idx, nu, no_slip, sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc,
         )

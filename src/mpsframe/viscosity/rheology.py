@@ -32,8 +32,10 @@ from numba import njit
 from pydantic import Field, model_validator
 
 from mpsframe.components import Params, ViscosityModel
+from mpsframe.operators.generate import load_loops
 from mpsframe import variables as var
 from mpsframe.state import FLUID
+from mpsframe.viscosity.common import LOOPS, fluid_near_walls
 
 
 @njit(cache=True)
@@ -82,50 +84,6 @@ def capped_bingham_viscosity(gdot, targets, mu_B, tau_B, mu_max, out):
             out[i] = mu_max
         else:
             out[i] = mu_B + tau_B / g
-
-
-@njit(cache=True)
-def fluid_near_walls(kind, start, index, fluid):
-    """The fluid particles with a wall or ghost particle in their neighbour list
-    (the only ones that reach a wall within the Laplacian radius)."""
-    out = np.empty(fluid.shape[0], np.int64)
-    n = 0
-    for t in range(fluid.shape[0]):
-        i = fluid[t]
-        for m in range(start[i], start[i + 1]):
-            if kind[index[m]] != FLUID:
-                out[n] = i
-                n += 1
-                break
-    return out[:n]
-
-
-@njit(cache=True)
-def nonfluid_sublist(kind, start, index, near, n):
-    """CSR rows (by particle, ``n`` + 1 offsets) holding, for the particles in ``near``,
-    only their wall and ghost neighbours, in the order of the full list (other rows
-    empty). Loops that scatter from the fluid onto the walls (``wall_shepard``) visit
-    these few pairs instead of every pair, with the same sums in the same order."""
-    count = np.zeros(n + 1, np.int64)
-    for t in range(near.shape[0]):
-        i = near[t]
-        c = 0
-        for m in range(start[i], start[i + 1]):
-            if kind[index[m]] != FLUID:
-                c += 1
-        count[i + 1] = c
-    for i in range(n):
-        count[i + 1] += count[i]
-    sub = np.empty(count[n], index.dtype)
-    for t in range(near.shape[0]):
-        i = near[t]
-        p = count[i]
-        for m in range(start[i], start[i + 1]):
-            j = index[m]
-            if kind[j] != FLUID:
-                sub[p] = j
-                p += 1
-    return count, sub
 
 
 class VariableViscosityParams(Params):
@@ -181,6 +139,7 @@ class VariableViscosity(ViscosityModel):
 
     # -- simulation ------------------------------------------------------------
     def setup(self, sim) -> None:
+        self.loops = load_loops(LOOPS, sim.kernel)
         st = sim.state
         self.gdot = st.extra["shear_rate"]
         self.mu = st.extra["viscosity"]
@@ -222,7 +181,7 @@ class VariableViscosity(ViscosityModel):
             return st.velocity
         vel = st.velocity
         if self.extrapolate:
-            sim.ops.wall_shepard(st.position, vel, st.kind, sim.nl.start, sim.nl.index, self._near_walls(sim),
+            self.loops.wall_shepard(st.position, vel, st.kind, sim.nl.start, sim.nl.index, self._near_walls(sim),
                                  sim.re_lap, sim.period, self._shep_u, self._den)
             nf = self._nonfluid
             vv = self._vv
@@ -233,7 +192,7 @@ class VariableViscosity(ViscosityModel):
 
     def _wall_viscosity(self, sim) -> None:
         st = sim.state
-        sim.ops.wall_shepard(st.position, self.mu.reshape(-1, 1), st.kind, sim.nl.start, sim.nl.index,
+        self.loops.wall_shepard(st.position, self.mu.reshape(-1, 1), st.kind, sim.nl.start, sim.nl.index,
                              self._near_walls(sim), sim.re_lap, sim.period, self._shep_mu, self._den)
         nf = self._nonfluid
         self.mu[nf] = self._shep_mu[nf, 0]
@@ -242,14 +201,14 @@ class VariableViscosity(ViscosityModel):
         st = sim.state
         fl = sim.fluid_idx
         vv = self._wall_values(sim)
-        sim.ops.shear_rate(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, sim.couplings.no_slip,
+        self.loops.shear_rate(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl, sim.couplings.no_slip,
                            self.params.shear_rate_gradient == "corrected", sim.re, sim.n0, sim.period, self.gdot)
         self.update_viscosity(self.gdot, fl, self.mu)
         self._wall_viscosity(sim)
         if self.params.implicit:
             self._implicit(sim, acc)
         else:
-            sim.ops.variable_viscous_acceleration(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl,
+            self.loops.variable_viscous_acceleration(st.position, vv, st.kind, sim.nl.start, sim.nl.index, fl,
                                                   self.mu, self.config.fluid.density, self.mean, sim.couplings.no_slip,
                                                   sim.re_lap, sim.n0_lap, sim.lam, sim.period, acc)
 
@@ -257,7 +216,7 @@ class VariableViscosity(ViscosityModel):
         from mpsframe.viscosity.implicit import solve_viscous_step
 
         t0 = _time.perf_counter()
-        its = solve_viscous_step(sim, self.mu, self.mean, acc, self._row_of, self.params.implicit_tolerance,
+        its = solve_viscous_step(sim, self.loops, self.mu, self.mean, acc, self._row_of, self.params.implicit_tolerance,
                                  self.params.implicit_maxiter, self.extrapolate)
         self.solve_time_s += _time.perf_counter() - t0
         self.cg_solves += 1
