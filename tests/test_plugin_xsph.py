@@ -1,4 +1,4 @@
-"""The example stabiliser plugin plugins/mpsframe-xsph: the XSPH velocity correction
+"""The example stabiliser plugin plugins/mpsframe-xsph: XSPH
 (stabiliser ``xsph`` with its per-particle output ``xsph_correction``) and the probe
 ``kinetic_energy``.
 
@@ -177,20 +177,21 @@ def test_xsph_loop_matches_numpy_reference(xsph_registry, loops, dim, periodic):
     assert np.abs(ref[targets]).max() > 0.1
     np.testing.assert_allclose(du[targets], ref[targets], rtol=1e-12, atol=1e-14)
     assert np.all(np.isnan(du[kind != 0]))  # only the targets are written
-    v, mag = vel.copy(), np.full(n, -1.0)
-    loops.apply_correction(v, du, targets, mag)
-    np.testing.assert_allclose(v[targets], vel[targets] + ref[targets], rtol=1e-12, atol=1e-14)
+    x, mag, dt = pos.copy(), np.full(n, -1.0), 1e-3
+    loops.apply_correction(x, du, targets, dt, mag)
+    np.testing.assert_allclose(x[targets], pos[targets] + dt * ref[targets], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(mag[targets], np.linalg.norm(ref[targets], axis=1), rtol=1e-12, atol=1e-14)
-    np.testing.assert_array_equal(v[kind != 0], vel[kind != 0])
+    np.testing.assert_array_equal(x[kind != 0], pos[kind != 0])
     # Jacobi: every du_i comes from the velocities before the update, whatever the order of the targets
     du2 = np.zeros((n, dim))
     loops.xsph_correction(pos, vel, kind, nl.start, nl.short_end, nl.index, targets[::-1].copy(), eps, re, n0, period, du2)
     np.testing.assert_array_equal(du2[targets], du[targets])
 
 
-def test_xsph_conserves_fluid_momentum_on_a_lattice(xsph_registry, loops):
+def test_xsph_keeps_the_centre_of_mass_and_the_velocities(xsph_registry, loops):
     """A jittered 24 x 24 lattice of fluid, periodic in x and free in y (no walls): the sum of
-    the corrections is zero to round-off, a uniform velocity is left unchanged."""
+    the corrections is zero to round-off (the centre of mass does not move), the velocities
+    are not changed, and a uniform velocity gives no correction."""
     l0, m = 0.01, 24
     rng = np.random.default_rng(7)
     g = (np.arange(m) + 0.5) * l0
@@ -202,13 +203,15 @@ def test_xsph_conserves_fluid_momentum_on_a_lattice(xsph_registry, loops):
     n0 = 6.0
     nl = _neighbours(pos, re, period, m * l0)
     targets = np.arange(len(pos))
-    p_before = vel.sum(axis=0)
+    v_before, x_before = vel.copy(), pos.copy()
     du = np.zeros_like(vel)
     loops.xsph_correction(pos, vel, kind, nl.start, nl.short_end, nl.index, targets, 0.5, re, n0, period, du)
-    mag = np.zeros(len(pos))
-    loops.apply_correction(vel, du, targets, mag)
+    mag, dt = np.zeros(len(pos)), 1e-3
+    loops.apply_correction(pos, du, targets, dt, mag)
     assert np.abs(du).max() > 0.1
-    np.testing.assert_allclose(vel.sum(axis=0), p_before, rtol=0, atol=1e-12 * np.abs(du).sum())
+    np.testing.assert_allclose(du.sum(axis=0), 0.0, rtol=0, atol=1e-12 * np.abs(du).sum())
+    np.testing.assert_allclose(pos.sum(axis=0), x_before.sum(axis=0), rtol=1e-14)
+    np.testing.assert_array_equal(vel, v_before)
     uniform = np.tile([0.3, -0.2], (len(pos), 1))
     loops.xsph_correction(pos, uniform, kind, nl.start, nl.short_end, nl.index, targets, 0.5, re, n0, period, du)
     assert np.all(du == 0.0)
@@ -234,8 +237,8 @@ def test_explain_shows_the_xsph_stage_function(xsph_registry, capsys):
     assert main(["run", str(CONFIG), "--set", f"scene.spacing={COARSE}", "--explain"]) == 0
     rows = [l.split() for l in capsys.readouterr().out.splitlines()]
     stabilise = [r for r in rows if r and r[0] == "stabilise"]
-    assert len(stabilise) == 1 and stabilise[0][2] == "xsph" and "XSPH velocity correction" in " ".join(stabilise[0])
-    assert stabilise[0][-1] == "velocity"
+    assert len(stabilise) == 1 and stabilise[0][2] == "xsph" and "XSPH smoothed-velocity displacement" in " ".join(stabilise[0])
+    assert stabilise[0][-1] == "position"
     stages = [r[0] for r in rows if r]
     assert stages.index("stabilise") == stages.index("correct") + 1  # after the correction of the step
 

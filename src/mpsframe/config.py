@@ -144,13 +144,33 @@ def build_model(registry=None):
 
 
 def set_dotted(data: dict, dotted: str, value) -> None:
+    """Set ``data[a][b]... = value`` for ``dotted = "a.b..."``; a numeric key indexes a list
+    (``stabilisers.0.epsilon``), other missing levels are created as mappings."""
     keys = override_path(data, dotted.split("."))  # pressure.gamma into pressure.eos.gamma where the config has it
     cur = data
-    for k in keys[:-1]:
-        if not isinstance(cur.get(k), dict):
+    for k, nxt in zip(keys[:-1], keys[1:]):
+        if type(cur) is list:
+            idx = _list_index(cur, k, dotted)
+            cur = cur[idx]
+            continue
+        child = cur.get(k)
+        if type(child) is list and nxt.isdigit():
+            cur = child
+            continue
+        if type(child) is not dict:
             cur[k] = {}
         cur = cur[k]
-    cur[keys[-1]] = value
+    last = keys[-1]
+    if type(cur) is list:
+        cur[_list_index(cur, last, dotted)] = value
+    else:
+        cur[last] = value
+
+
+def _list_index(items: list, key: str, dotted: str) -> int:
+    if not key.isdigit() or int(key) >= len(items):
+        raise ConfigError(f"--set {dotted}: {key!r} is not an index of a list of {len(items)} entries")
+    return int(key)
 
 
 def parse_override(item: str):
@@ -191,6 +211,14 @@ def _allowed_keys(path: str, raw: dict, model, registry) -> list[str]:
         if parts[0] == "pressure":  # the per-solver subsections (mpsframe.config_sections)
             fields += [n for n in registry.names(kind) if n not in fields]
         rest = parts[1:]
+    elif parts[0] in LISTS and len(parts) >= 2 and parts[1].isdigit():
+        items = raw.get(parts[0]) or []
+        item = items[int(parts[1])] if int(parts[1]) < len(items) else {}
+        try:
+            cls = registry.get(LISTS[parts[0]], item.get("name")).Params
+        except Exception:
+            return []
+        fields, rest = ["name", *cls.model_fields], parts[2:]
     else:
         cls, fields, rest = model, None, parts
     for name in rest:

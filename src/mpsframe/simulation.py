@@ -187,6 +187,7 @@ class Simulation:
         order = {n: k for k, n in enumerate(chosen)}
         self.particle_outputs.sort(key=lambda cv: order.get(cv[1].name, len(order)))
         self.output_variables = [v.name for _, v in self.particle_outputs]
+        self._check_output_names()
         self.resolved_config = self._resolve()
         # initial number density (for output and frame 0 diagnostics)
         self.build_neighbors()
@@ -211,6 +212,18 @@ class Simulation:
         sim = cls(config)
         load_restart(sim, path, frame)
         return sim
+
+    def _check_output_names(self) -> None:
+        """Two components that declare the same output variable name are a config error."""
+        owner = {}
+        for label, comp in self.components:
+            names = [v.name for v in comp.step_variables(self)] + [v.name for v in comp.frame_variables(self)]
+            names += [v.name for _, v in self.particle_outputs if _ is comp]
+            for name in names:
+                if name in owner and owner[name] != label:
+                    raise ConfigError(f"output variable {name!r}: declared by {owner[name]} and by {label}; "
+                                      "choose one of them (a netCDF file holds one variable per name)")
+                owner[name] = label
 
     def explain(self) -> str:
         """The step plan: stage, component, what it computes, reads and writes."""

@@ -1,5 +1,5 @@
 # The WC-MPS dam break of configs/dam_break_wc.yaml (Martin & Moyce 1952, a = 0.05715 m,
-# 20 particles across the column) with the XSPH velocity correction of mpsframe-xsph
+# 20 particles across the column) with the XSPH smoothed-velocity advection of mpsframe-xsph
 # (Monaghan 1989) after each step, its per-particle correction |du| in the output and the
 # fluid's kinetic energy per unit depth as a probe. Needs: pip install plugins/mpsframe-xsph
 scene:
@@ -29,9 +29,8 @@ stabilisation:
   gradient: difference
   artificial_viscosity: 0.1
 stabilisers:
-  - name: xsph                # u_i += epsilon sum_j (u_j - u_i) w_ij / n0 over fluid neighbours, every step
-    epsilon: 0.3              # the default; strong at this dt (nu_eff = epsilon lambda / (2 d dt), about 2e-2
-                              # m2 s-1): front at t = 0.2 s 0.137 m against 0.251 m without; 0.01 gives 0.239 m
+  - name: xsph                # dr_i/dt = u_i + epsilon sum_j (u_j - u_i) w_ij / n0 over fluid neighbours
+    epsilon: 0.3              # the default (Monaghan 1989 uses 0.5); the velocities are not changed
 probes:
   - name: front               # the dam break's surge front (a probes list replaces the scene's default)
   - name: kinetic_energy      # sum 0.5 rho l0^2 |u|^2 over the fluid [J m-1]

@@ -1,4 +1,4 @@
-"""An mpsframe plugin: the XSPH velocity correction and the fluid's kinetic energy.
+"""An mpsframe plugin: XSPH (the fluid moves with a smoothed velocity) and the fluid's kinetic energy.
 
 Install with ``pip install plugins/mpsframe-xsph``; then ``stabilisers: [{name: xsph}]``
 selects the stabiliser (and ``output.variables: [..., xsph_correction]`` writes its

@@ -1,4 +1,4 @@
-"""Numba loops of the XSPH velocity correction (a loop template).
+"""Numba loops of the XSPH correction (a loop template).
 
 ``mpsframe.operators.generate.load_loops`` writes one copy of this file per kernel,
 with the line marked KERNEL-IMPORT importing the chosen kernel's weight function
@@ -43,8 +43,8 @@ def _separation(pos, i, j, period):
 def xsph_correction(pos, vel, kind, start, end, index, targets, epsilon, re, n0, period, du):
     """du_i = (epsilon / n0) sum_j (u_j - u_i) w(r_ij, re) over fluid j with r_ij < re.
 
-    Fills ``du[i]`` [m s-1] for every i in ``targets`` and leaves ``vel`` unchanged
-    (the correction is applied by :func:`apply_correction`, so the result does not
+    Fills ``du[i]`` [m s-1] for every i in ``targets`` and changes nothing else (the
+    displacement is applied by :func:`apply_correction`, so the result does not
     depend on the order of the targets).
     """
     d = pos.shape[1]
@@ -77,13 +77,14 @@ def xsph_correction(pos, vel, kind, start, end, index, targets, epsilon, re, n0,
 
 
 @njit(cache=True, parallel=True)
-def apply_correction(vel, du, targets, magnitude):
-    """u_i += du_i and magnitude_i = |du_i| [m s-1] for i in ``targets``."""
-    d = vel.shape[1]
+def apply_correction(pos, du, targets, dt, magnitude):
+    """r_i += dt du_i [m] (the particle moves with the smoothed velocity u_i + du_i) and
+    magnitude_i = |du_i| [m s-1], for i in ``targets``."""
+    d = pos.shape[1]
     for t in prange(targets.shape[0]):
         i = targets[t]
         s = 0.0
         for k in range(d):
-            vel[i, k] += du[i, k]
+            pos[i, k] += dt * du[i, k]
             s += du[i, k] * du[i, k]
         magnitude[i] = np.sqrt(s)
