@@ -87,6 +87,7 @@ def _callgrind_total(path: Path) -> int:
 def callgrind(tree: Path, args) -> int:
     """Instructions of ``args.callgrind`` steps: count(N + 20 steps) - count(20 steps)."""
     prefix = ("valgrind", "--tool=callgrind", "--callgrind-out-file=callgrind.out.%p")
+    run(tree, args, 20)  # natively first: nothing left to compile under valgrind
     short = run(tree, args, 20, prefix)["instructions"]
     long = run(tree, args, 20 + args.callgrind, prefix)["instructions"]
     return long - short
@@ -96,7 +97,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", type=Path, required=True, help="baseline checkout (its src/ is imported)")
     ap.add_argument("--new", type=Path, default=ROOT, help="checkout to compare (default: this tree)")
-    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--pairs", type=int, default=5, help="timed pairs (0: instruction count only)")
     ap.add_argument("--across", type=int, default=86, help="particles across the column (86: 19,984 particles)")
     ap.add_argument("--t-end", type=float, default=3.1 / math.sqrt(2 * 9.81 / A), help="end time [s] (default T = 3.1)")
     ap.add_argument("--threads", type=int, default=1)
@@ -111,7 +112,7 @@ def main(argv=None) -> int:
     print(f"# {time.strftime('%Y-%m-%d %H:%M')}, {platform.machine()} {os.cpu_count()} cores, "
           f"{args.threads} thread(s), load {os.getloadavg()[0]:.2f}")
     for name, tree in trees.items():
-        run(tree, args, steps)  # warm-up: compile into the tree's cache
+        run(tree, args, 20)  # warm-up: compile into the tree's cache
     rates = {"base": [], "new": []}
     sums = {}
     print("| pair | tree | particles (fluid) | steps | run s | particle-steps/s |")
@@ -123,10 +124,11 @@ def main(argv=None) -> int:
             rates[name].append(r["rate"])
             sums.setdefault(name, r["checksum"])
             print(f"| {k + 1} | {name} | {r['particles']} ({r['fluid']}) | {r['steps']} | {r['run_s']:.2f} | {r['rate']:.4g} |")
-    ratio = statistics.median(rates["new"]) / statistics.median(rates["base"])
-    print(f"\nmedian particle-steps/s: base {statistics.median(rates['base']):.4g}, new {statistics.median(rates['new']):.4g}, "
-          f"ratio new/base {ratio:.3f}")
-    print(f"final fluid positions: sum |x| base {sums['base']!r}, new {sums['new']!r}")
+    if args.pairs:
+        ratio = statistics.median(rates["new"]) / statistics.median(rates["base"])
+        print(f"\nmedian particle-steps/s: base {statistics.median(rates['base']):.4g}, "
+              f"new {statistics.median(rates['new']):.4g}, ratio new/base {ratio:.3f}")
+        print(f"final fluid positions: sum |x| base {sums['base']!r}, new {sums['new']!r}")
     if args.callgrind:
         ins = {name: callgrind(tree, args) for name, tree in trees.items()}
         print(f"instructions of {args.callgrind} steps (callgrind): base {ins['base']:,}, new {ins['new']:,}, "

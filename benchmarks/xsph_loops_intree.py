@@ -20,29 +20,11 @@ import numpy as np
 from numba import njit, prange
 
 from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT
+from mpsframe.operators.pairs import FLUID, sep3  # kernel-free helpers: pair separation with the minimum image
 
 #: LLVM fast-math flags of the parallel neighbour loop (as in mpsframe.operators.mps);
 #: MPSFRAME_FASTMATH=0 generates strict IEEE loops instead.
 FASTMATH = {"reassoc", "nsz", "arcp", "contract"}  # FASTMATH-FLAGS
-
-FLUID = 0
-
-
-@njit(cache=True, inline="always")
-def _separation(pos, i, j, period):
-    """(x, y, z, r**2) of r_ij = r_j - r_i with the periodic minimum image (z = 0 in 2D)."""
-    x = pos[j, 0] - pos[i, 0]
-    if period[0] > 0.0:
-        x -= period[0] * np.rint(x / period[0])
-    y = pos[j, 1] - pos[i, 1]
-    if period[1] > 0.0:
-        y -= period[1] * np.rint(y / period[1])
-    z = 0.0
-    if pos.shape[1] == 3:
-        z = pos[j, 2] - pos[i, 2]
-        if period[2] > 0.0:
-            z -= period[2] * np.rint(z / period[2])
-    return x, y, z, x * x + y * y + z * z
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -68,7 +50,7 @@ def xsph_correction(pos, vel, kind, start, end, index, targets, epsilon, re, n0,
             j = index[m]
             if kind[j] != FLUID:
                 continue
-            x, y, z, r2 = _separation(pos, i, j, period)
+            x, y, z, r2 = sep3(pos, i, j, period)
             if r2 >= re2:
                 continue
             w = weight(np.sqrt(r2), re)

@@ -1,10 +1,5 @@
-"""Neighbour loop of particle shifting (template; specialised per kernel by :func:`mpsframe.operators.generate.load_loops`).
-
-Notation and conventions as in :mod:`mpsframe.operators.mps` (r_ij = r_j - r_i,
-w = weight(r, re), loops over ``targets`` and the CSR neighbour list). Do not import
-this module directly: the line marked KERNEL-IMPORT is replaced by the chosen
-kernel's import when the module is generated.
-"""
+"""Neighbour loop of particle shifting: a loop template (conventions of :mod:`mpsframe.operators.mps`; loaded with
+:func:`mpsframe.operators.generate.load_loops`, never imported directly)."""
 
 import numpy as np
 from numba import njit, prange
