@@ -48,6 +48,9 @@ class Metric(Component):
         the columns even where a case could not be scored.
     requires : tuple of str
         Output-file variables the metric reads (checked by :meth:`require`).
+    example_config : dict
+        A small run config (merged over the default dam break) whose output the
+        metric can score: the contract tests run it once and evaluate the metric on it.
     """
 
     outputs: ClassVar[dict] = {}
@@ -145,6 +148,9 @@ class FrontError(Metric):
 
     name = "front_error"
     Params = FrontErrorParams
+    #: the dam break, 10 across, to T = t sqrt(2 g / a) = 3.1 (past the last reference point of T <= t_max = 3)
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}, "time": {"end": 0.17},
+                      "output": {"every": 0.01}}
     requires = ("front_position",)
     outputs = {"front_rms": {"units": "1", "long_name": "RMS of Z_sim - Z_ref against Martin & Moyce (1952), T <= t_max"}}
 
@@ -182,6 +188,9 @@ class BedPressure(Metric):
 
     name = "bed_pressure"
     Params = BedPressureParams
+    #: a resting tank with the tank probe (the scene's default), 10 x 5 particles
+    example_config = {"scene": {"name": "hydrostatic", "spacing": 0.02, "tank_length": 0.2, "water_depth": 0.1,
+                                "tank_height": 0.2}}
     requires = ("bed_pressure", "bed_pressure_std")
     outputs = {
         "bed_pressure_error": {"units": "1", "long_name": "|time-mean bed pressure / (rho g H) - 1|"},
@@ -301,6 +310,11 @@ class VelocityProfile(Metric):
 
     name = "velocity_profile"
     Params = VelocityProfileParams
+    #: start-up plane Poiseuille flow in the channel scene (the channel_profile probe), 10 particles across
+    example_config = {"scene": {"name": "channel", "spacing": 0.001, "channel_length": 0.012, "channel_height": 0.01,
+                                "body_force": 0.08},
+                      "fluid": {"gravity": 0.0}, "viscosity": {"model": "newtonian", "mu": 0.1},
+                      "time": {"end": 0.02}, "output": {"every": 0.01}}
     requires = ("position", "velocity", "kind")
     outputs = {
         "velocity_profile_error": {"units": "1", "long_name": "RMS of u_sim - u_ref over height bins / max |u_ref|"},
@@ -399,6 +413,7 @@ class Conservation(Metric):
     """
 
     name = "conservation"
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}}
     requires = ("kind", "number_density")
     outputs = {
         "mass_drift": {"units": "1", "long_name": "relative change of the fluid particle count (mass)"},
@@ -435,6 +450,7 @@ class TimeToFailure(Metric):
     """
 
     name = "time_to_failure"
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}}
     outputs = {
         "time_to_failure": {"units": "s", "long_name": "simulated time of the failure (time reached when the run completed)"},
         "failed": {"units": "1", "long_name": "1 where the run failed numerically"},

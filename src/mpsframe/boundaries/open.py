@@ -297,6 +297,11 @@ class InflowBoundary(_OpenBoundary):
 
     name = "inflow"
     Params = InflowParams
+    #: needs an open-channel scene: a 0.4 m channel, 5 rows deep; 0.1 s at 0.3 m/s enters about one particle per row
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"mode": "known_velocity", "velocity": 0.3}},
+                      "time": {"end": 0.1}, "output": {"every": 0.05}}
     side = "inflow"
 
     def setup(self, sim) -> None:
@@ -555,6 +560,11 @@ class OutflowBoundary(_OpenBoundary):
 
     name = "outflow"
     Params = OutflowParams
+    #: needs an open-channel scene (as the inflow's example)
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}, "outflow": {"mode": "known_pressure"}},
+                      "time": {"end": 0.1}, "output": {"every": 0.05}}
     side = "outflow"
 
     def setup(self, sim) -> None:

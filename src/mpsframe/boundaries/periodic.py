@@ -32,6 +32,12 @@ class PeriodicBoundary(BoundaryHandler):
 
     name = "periodic"
     Params = PeriodicParams
+    #: the channel scene (periodic along x), its period given explicitly
+    example_config = {"scene": {"name": "channel", "spacing": 0.001, "channel_length": 0.012, "channel_height": 0.01,
+                                "body_force": 0.08},
+                      "fluid": {"gravity": 0.0}, "viscosity": {"model": "newtonian", "mu": 0.1},
+                      "boundaries": {"periodic": {"lengths": [0.012, 0.0]}},
+                      "time": {"end": 0.02}, "output": {"every": 0.01}}
 
     def _resolve(self, sim):
         d = sim.dim

@@ -57,6 +57,9 @@ class WallBoundary(BoundaryHandler):
 
     name = "wall"
     Params = WallParams
+    #: the tiny dam break with the wall section given
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10},
+                      "boundaries": {"wall": {"slip": "no_slip", "ghost_pressure": "hydrostatic"}}}
     hook_names = {**BoundaryHandler.hook_names, "after_pressure": "wall-layer and ghost pressures"}
 
     def setup(self, sim) -> None:

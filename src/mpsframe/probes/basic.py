@@ -35,6 +35,8 @@ class FrontProbe(Probe):
 
     name = "front"
     Params = FrontParams
+    #: the dam break (the scene whose surge it measures)
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}, "probes": [{"name": "front"}]}
 
     def variables(self, sim):
         return {"front_position": ((), {}, {"units": "m", "long_name": "surge front position (connected body)"})}
@@ -62,6 +64,10 @@ class TankProbe(Probe):
 
     name = "tank"
     Params = TankParams
+    #: a resting tank, 10 x 5 particles
+    example_config = {"scene": {"name": "hydrostatic", "spacing": 0.02, "tank_length": 0.2, "water_depth": 0.1,
+                                "tank_height": 0.2},
+                      "probes": [{"name": "tank"}]}
 
     def setup(self, sim):
         st = sim.state

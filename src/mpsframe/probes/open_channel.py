@@ -84,6 +84,11 @@ class VelocityProfileProbe(Probe):
 
     name = "velocity_profile"
     Params = VelocityProfileParams
+    #: an open-channel scene (channel coordinates); a two-frame window, so that the window survives the restart
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}},
+                      "probes": [{"name": "velocity_profile", "window": 0.1}], "time": {"end": 0.1}, "output": {"every": 0.05}}
 
     def setup(self, sim):
         pr = self.params
@@ -159,6 +164,11 @@ class FreeSurfaceProbe(Probe):
 
     name = "free_surface"
     Params = FreeSurfaceParams
+    #: an open-channel scene (channel coordinates); a two-frame window, so that the window survives the restart
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}},
+                      "probes": [{"name": "free_surface", "window": 0.1}], "time": {"end": 0.1}, "output": {"every": 0.05}}
 
     def setup(self, sim):
         pr = self.params
@@ -222,6 +232,11 @@ class DischargeProbe(Probe):
 
     name = "discharge"
     Params = DischargeParams
+    #: an open-channel scene (channel coordinates); a two-frame window, so that the window survives the restart
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}},
+                      "probes": [{"name": "discharge", "window": 0.1}], "time": {"end": 0.1}, "output": {"every": 0.05}}
 
     def setup(self, sim):
         pr = self.params

@@ -27,6 +27,8 @@ class RunoutProbe(Probe):
 
     name = "runout"
     Params = RunoutParams
+    #: needs the dam break (scene.column_width and column_height)
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}, "probes": [{"name": "runout"}]}
 
     def setup(self, sim):
         info = sim.layout.info
@@ -62,6 +64,11 @@ class ChannelProfileProbe(Probe):
 
     name = "channel_profile"
     Params = ChannelProfileParams
+    #: needs the channel scene (its channel_height)
+    example_config = {"scene": {"name": "channel", "spacing": 0.001, "channel_length": 0.012, "channel_height": 0.01,
+                                "body_force": 0.08},
+                      "fluid": {"gravity": 0.0}, "viscosity": {"model": "newtonian", "mu": 0.1},
+                      "probes": [{"name": "channel_profile"}], "time": {"end": 0.02}, "output": {"every": 0.01}}
 
     def setup(self, sim):
         self.height = sim.layout.info["channel_height"]

@@ -54,6 +54,11 @@ class Channel(Scene):
 
     name = "channel"
     Params = ChannelParams
+    #: start-up plane Poiseuille flow of configs/poiseuille.yaml, 10 particles across, a period of 12 spacings
+    example_config = {"scene": {"name": "channel", "spacing": 0.001, "channel_length": 0.012, "channel_height": 0.01,
+                                "body_force": 0.08},
+                      "fluid": {"gravity": 0.0}, "viscosity": {"model": "newtonian", "mu": 0.1},
+                      "time": {"end": 0.02}, "output": {"every": 0.01}}
 
     def velocity_scale(self, sim) -> float:
         """U: ``velocity_scale`` when given, else the centreline velocity of the steady

@@ -105,6 +105,10 @@ class OpenChannel(Scene):
 
     name = "open_channel"
     Params = OpenChannelParams
+    #: a 0.4 m channel, 5 rows deep (100 fluid particles); 0.1 s: about one entry per inflow row
+    example_config = {"scene": {"name": "open_channel", "spacing": 0.02, "channel_length": 0.4, "water_depth": 0.1,
+                                "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}}, "time": {"end": 0.1}, "output": {"every": 0.05}}
 
     def _obstacles(self):
         return list(self.params.obstacles)
@@ -315,6 +319,11 @@ class IceSheet(OpenChannel):
 
     name = "ice_sheet"
     Params = IceSheetParams
+    #: a 0.6 m channel, 6 rows deep, with a sheet 5 spacings long and 2 thick, 2 spacings deep in the water
+    example_config = {"scene": {"name": "ice_sheet", "spacing": 0.02, "channel_length": 0.6, "water_depth": 0.12,
+                                "sheet_leading_edge": 0.2, "sheet_length": 0.1, "sheet_thickness": 0.04,
+                                "sheet_draft": 0.04, "initial_velocity": "inflow"},
+                      "boundaries": {"inflow": {"velocity": 0.3}}, "time": {"end": 0.1}, "output": {"every": 0.05}}
 
     def _obstacles(self):
         pr = self.params

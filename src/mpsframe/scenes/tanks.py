@@ -111,6 +111,8 @@ class DamBreak(_TankScene):
 
     name = "dam_break"
     Params = DamBreakParams
+    #: 10 particles across the column (200 fluid particles)
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10}}
 
     def velocity_scale(self, sim) -> float:
         """U = sqrt(2 g H), H the column height (1 m/s without gravity)."""

@@ -24,6 +24,7 @@ class DifferenceGradient(_GradientLoops):
     smallest pressure within re (Koshizuka et al. 1998; seed eq. 3.5). The default."""
 
     name = "difference"
+    example_config = {"stabilisation": {"gradient": "difference"}}
 
     def compute(self, sim) -> None:
         st, nl = sim.state, sim.nl

@@ -58,6 +58,7 @@ class NewtonianViscosity(ViscosityModel):
 
     name = "newtonian"
     Params = NewtonianParams
+    example_config = {"viscosity": {"model": "newtonian", "mu": 1.0e-3}}
 
     def setup(self, sim) -> None:
         self.loops = load_loops(LOOPS, sim.kernel)

@@ -280,6 +280,9 @@ class CrossViscosity(VariableViscosity):
 
     name = "cross"
     Params = CrossParams
+    #: a mud dam break (as configs/mud_dam_break_komatina.yaml) with the implicit viscous step
+    example_config = {"scene": {"name": "dam_break", "spacing": 0.05715 / 10},
+                      "viscosity": {"model": "cross", "tau_B": 1.0, "mu_B": 0.01, "implicit": True}}
 
     def resolve_params(self) -> None:
         p = self.params
@@ -315,6 +318,12 @@ class BinghamViscosity(VariableViscosity):
 
     name = "bingham"
     Params = BinghamParams
+    #: Bingham plane Poiseuille flow in the channel scene (as configs/bingham_poiseuille.yaml), implicit viscous step
+    example_config = {"scene": {"name": "channel", "spacing": 0.001, "channel_length": 0.012, "channel_height": 0.01,
+                                "body_force": 0.08},
+                      "fluid": {"gravity": 0.0},
+                      "viscosity": {"model": "bingham", "tau_B": 0.1, "mu_B": 0.1, "implicit": True},
+                      "time": {"end": 0.02}, "output": {"every": 0.01}}
 
     def resolve_params(self) -> None:
         p = self.params
