@@ -37,6 +37,11 @@ class _Window:
         self.head = 0
 
     def add(self, t, s, c):
+        last = (self.head - 1) % self.k
+        if self.t[last] == t:
+            # the newest frame sampled again (a restart into a new file writes its restart
+            # frame, which the restored window holds already): replace it, do not count it twice
+            self.head = last
         self.t[self.head] = t
         self.s[self.head] = s
         self.c[self.head] = c
