@@ -25,9 +25,8 @@ Metrics score a stored result instead: the run of their ``example_config``, made
 once per session. Every component's ``Params`` forbids unknown keys, and the
 parametrisation covers every registered name of every kind.
 
-Known defects outside the components are pinned by xfail tests with the reason
-(``STEP_WITHOUT_UNITS``, ``SCENE_NOT_A_COMPONENT``, ``POOL_GARBAGE`` below), so
-that each shows in the summary and the marker goes when it is fixed.
+The core's own declarations are held to the same rules: the per-step variables of
+the fractional step have units, and the scene is a component of the run.
 """
 
 from __future__ import annotations
@@ -55,22 +54,6 @@ BOGUS = "contract_bogus_key"
 
 #: (kind, name) -> reason, for a component that cannot run in a tiny example (none at present)
 CANNOT_RUN_TINY: dict = {}
-
-#: known defects outside the component classes, each pinned by an xfail below
-STEP_WITHOUT_UNITS = ("core: the fractional step (mpsframe.fractional_step.FractionalStep.step_variables) declares "
-                      "the per-step variable 'step' (steps completed) with units None and no flag attributes; "
-                      "a count takes units '1'")
-SCENE_NOT_A_COMPONENT = ("core: Simulation.__init__ builds the scene and drops it: it is not in sim.components, so "
-                         "a scene's declared particle_variables, step/frame variables, state_arrays, restart_state "
-                         "and stage functions are ignored (particle_variable_names still offers its particle "
-                         "variables to output.variables)")
-POOL_GARBAGE = ("mpsframe.boundaries.storage.StoragePool allocates its free-slot stack with np.empty: the unused "
-                "tail is uninitialised memory, saved at every frame (restart_boundary_*_pool_free); where it happens "
-                "to hold the netCDF int64 fill value, the frame reads as incomplete and the restart fails "
-                "('has no complete frame'): intermittent; fix: np.full(capacity, -1, np.int64)")
-#: declared variables whose missing units are the known defect above (checked by its own test)
-KNOWN_WITHOUT_UNITS = {"step": STEP_WITHOUT_UNITS}
-
 
 # ---------------------------------------------------------------------------- examples
 def merged(base: dict, over: dict) -> dict:
@@ -197,7 +180,7 @@ def _check_declared_variables(sim, cfg, ds) -> None:
         v = ds[name]
         if v.dimensions != dims:
             problems.append(f"{label}: {scope} variable {name!r} has dims {v.dimensions}, expected {dims}")
-        if not _has_units(v) and name not in KNOWN_WITHOUT_UNITS:
+        if not _has_units(v):
             problems.append(f"{label}: {scope} variable {name!r} has no units attribute (nor flag_values and "
                             f"flag_meanings): {dict((a, v.getncattr(a)) for a in v.ncattrs())}")
     assert not problems, "\n".join(problems)
@@ -251,8 +234,7 @@ def test_component_runs_writes_its_variables_and_restarts_exactly(kind, name, tm
     assert res.status == "completed", res.status
     with netCDF4.Dataset(part) as ds:
         masked = [v.name for v in ds.variables.values() if v.dimensions[:1] == ("time",) and np.ma.is_masked(v[1])]
-    if masked and all(n.endswith("_pool_free") for n in masked):
-        pytest.xfail(POOL_GARBAGE)  # only when the defect shows (uninitialised memory): any other failure still fails
+    assert not masked, f"frame 1 of {part.name} is incomplete: {masked}"
     rsim = Simulation.from_restart(cfg, part, frame=1)
     assert rsim.restart_info.frame == 1
     cont = tmp_path / "cont.nc"
@@ -271,7 +253,6 @@ def test_component_runs_writes_its_variables_and_restarts_exactly(kind, name, tm
         np.testing.assert_array_equal(b[var][1:], a[var][2:], err_msg=f"{var} after the restart")
 
 
-@pytest.mark.xfail(strict=True, reason=STEP_WITHOUT_UNITS)
 def test_core_step_variables_declare_units():
     from mpsframe.fractional_step import FractionalStep
 
@@ -280,7 +261,6 @@ def test_core_step_variables_declare_units():
     assert not bad, f"declared without units or flags: {bad}"
 
 
-@pytest.mark.xfail(strict=True, reason=SCENE_NOT_A_COMPONENT)
 @pytest.mark.parametrize("name", _REG.names("scene"))
 def test_scene_is_a_component_of_the_run(name):
     comp = get_registry().get("scene", name)

@@ -49,7 +49,7 @@ class FractionalStep(Component):
             var.step("dt", "s", "time step used in the last step before the frame"),
             var.step("dt_limit", None, "limit that set dt", dtype="i1", flag_values=np.arange(len(LIMITS), dtype=np.int8),
                      flag_meanings=" ".join(LIMITS)),
-            var.step("step", None, "steps completed at the frame", dtype="i8"),
+            var.step("step", "1", "steps completed at the frame", dtype="i8"),
         ]
 
     def step_values(self, sim) -> dict:

@@ -148,7 +148,9 @@ class Simulation:
 
         self.core = FractionalStep(None, config)
         #: (label, component) of every component of the run, in set-up (and plan) order
-        self.components = [("mps step", self.core), (f"pressure {self.pressure_solver.name}", self.pressure_solver),
+        self.scene = scene
+        self.components = [("mps step", self.core), (f"scene {scene.name}", scene),
+                           (f"pressure {self.pressure_solver.name}", self.pressure_solver),
                            (f"viscosity {self.viscosity.name}", self.viscosity), (f"gradient {self.gradient.name}", self.gradient)]
         self.components += [(f"boundary {b.name}", b) for b in self.boundaries]
         self.components += [(f"stabiliser {s.name} ({key})", s) for key, s in zip(stab_labels, self.stabilisers)]
@@ -164,7 +166,7 @@ class Simulation:
         self.umax = None  # the largest fluid speed, set by compute_dt
         self.nl = None
         self.displacement = 0.0
-        for _, comp in self.components[1:]:
+        for _, comp in self.components[2:]:  # the fractional step needs none; the scene built the layout
             comp.setup(self)
         for b in self.boundaries:
             per = b.period(self)

@@ -72,7 +72,8 @@ class StoragePool:
         self.capacity = st.capacity
         free = np.nonzero(st.kind == STORAGE)[0]
         self.initial_free = int(free.size)
-        self._free = np.empty(st.capacity, np.int64)  # the stack; a slot can only be here once
+        # the stack; a slot can only be here once; the unused tail holds -1 (it is saved for restarts)
+        self._free = np.full(st.capacity, -1, np.int64)
         self._free[: free.size] = free[::-1]  # lowest index on top
         self.n_free = int(free.size)
         self.entered = 0
