@@ -7,9 +7,8 @@ with this tree (or ``--new``) on the WC-MPS dam break (``configs/dam_break_wc.ya
 that both read compiled code from their caches). Pairs alternate their order
 (base-new, new-base, ...); the ratio is that of the medians of particle-steps/s
 (new / base). Wall times on a shared machine scatter by 10-20 %: ``--callgrind N``
-adds the instruction count of N steps (valgrind's callgrind: the count of N + 20
-steps minus that of 20 steps, so that start-up and compilation cancel), which does
-not depend on the load.
+adds the instruction count of N steps (valgrind's callgrind, instrumentation on only
+around those N steps, after set-up and 20 steps), which does not depend on the load.
 
     python benchmarks/bench_compare_trees.py --base /path/to/old/checkout [--pairs 5]
         [--across 86] [--threads 1] [--callgrind 200] [--tiny]
@@ -63,34 +62,66 @@ def overrides(args, steps=None) -> dict:
     return over
 
 
-def run(tree: Path, args, steps=None, prefix=()) -> dict:
+def run(tree: Path, args, steps=None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [*prefix, sys.executable, "-c", CASE, json.dumps(overrides(args, steps)),
+        cmd = [sys.executable, "-c", CASE, json.dumps(overrides(args, steps)),
                str(tree / "configs" / "dam_break_wc.yaml"), str(Path(tmp) / "b.nc")]
         proc = subprocess.run(cmd, env=_env(tree, args.threads), capture_output=True, text=True, cwd=tmp)
         if proc.returncode != 0:
             raise RuntimeError(f"{tree}: {proc.stderr.strip().splitlines()[-1:]}")
-        out = json.loads(proc.stdout.strip().splitlines()[-1])
-        if prefix:
-            counts = [p for p in Path(tmp).glob("callgrind.out.*")]
-            out["instructions"] = sum(_callgrind_total(p) for p in counts)
-        return out
+        return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def _callgrind_total(path: Path) -> int:
+    """The instruction count (``totals:``, else ``summary:``) of a callgrind output file."""
+    found = {}
     for line in path.read_text(errors="replace").splitlines():
-        if line.startswith("summary:") or line.startswith("totals:"):
-            return int(line.split()[1])
-    return 0
+        if line.startswith(("summary:", "totals:")):
+            key, value = line.split()[:2]
+            found[key] = int(value)
+    return found.get("totals:", found.get("summary:", 0))
+
+
+STEPPER = r'''
+import json, sys
+from mpsframe.config import load_config
+from mpsframe.simulation import Simulation
+cfg = load_config(sys.argv[2], list(json.loads(sys.argv[1]).items()))
+sim = Simulation(cfg)
+for _ in range(20):  # past the first steps (loading the compiled loops)
+    dt, sim.dt_limit = sim.compute_dt()
+    sim.step(dt)
+print("READY", flush=True)
+sys.stdin.readline()
+for _ in range(int(sys.argv[3])):
+    dt, sim.dt_limit = sim.compute_dt()
+    sim.step(dt)
+print("DONE", flush=True)
+sys.stdin.readline()
+'''
 
 
 def callgrind(tree: Path, args) -> int:
-    """Instructions of ``args.callgrind`` steps: count(N + 20 steps) - count(20 steps)."""
-    prefix = ("valgrind", "--tool=callgrind", "--callgrind-out-file=callgrind.out.%p")
+    """Instructions of ``args.callgrind`` steps, counted by callgrind with instrumentation
+    switched on (``callgrind_control -i on``) only around those steps, after set-up and 20 steps."""
     run(tree, args, 20)  # natively first: nothing left to compile under valgrind
-    short = run(tree, args, 20, prefix)["instructions"]
-    long = run(tree, args, 20 + args.callgrind, prefix)["instructions"]
-    return long - short
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "callgrind.out"
+        cmd = ["valgrind", "--tool=callgrind", "--instr-atstart=no", f"--callgrind-out-file={out}",
+               sys.executable, "-c", STEPPER, json.dumps(overrides(args)), str(tree / "configs" / "dam_break_wc.yaml"),
+               str(args.callgrind)]
+        proc = subprocess.Popen(cmd, env=_env(tree, args.threads), stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                stderr=subprocess.DEVNULL, text=True, cwd=tmp)
+        assert proc.stdout.readline().strip() == "READY"
+        subprocess.run(["callgrind_control", "-i", "on", str(proc.pid)], check=True, capture_output=True)
+        proc.stdin.write("go\n")
+        proc.stdin.flush()
+        assert proc.stdout.readline().strip() == "DONE"
+        subprocess.run(["callgrind_control", "-i", "off", str(proc.pid)], check=True, capture_output=True)
+        proc.stdin.write("end\n")
+        proc.stdin.flush()
+        proc.wait()
+        return sum(_callgrind_total(p) for p in Path(tmp).glob("callgrind.out*"))
 
 
 def main(argv=None) -> int:
