@@ -220,7 +220,7 @@ class Simulation:
         owner = {}
         for label, comp in self.components:
             names = [v.name for v in comp.step_variables(self)] + [v.name for v in comp.frame_variables(self)]
-            names += [v.name for _, v in self.particle_outputs if _ is comp]
+            names += [v.name for producer, v in self.particle_outputs if producer is comp]
             for name in names:
                 if name in owner and owner[name] != label:
                     raise ConfigError(f"output variable {name!r}: declared by {owner[name]} and by {label}; "

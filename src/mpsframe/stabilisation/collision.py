@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from pydantic import Field
 
 from mpsframe.components import Params, Stabiliser
-from mpsframe.operators.generate import load_loops
+from mpsframe.stabilisation import collision_loops
 from mpsframe.stages import StageFunction
-
-
-LOOPS = Path(__file__).with_name("collision_loops.py")
 
 
 class CollisionParams(Params):
@@ -30,14 +25,11 @@ class Collision(Stabiliser):
     Params = CollisionParams
     example_config = {"stabilisers": [{"name": "collision"}]}
 
-    def setup(self, sim) -> None:
-        self.loops = load_loops(LOOPS, sim.kernel)
-
     def stage_functions(self, sim) -> list:
         return [StageFunction("stabilise", "particle collision", self.apply, reads=("position", "velocity", "neighbours"),
                               writes=("position", "velocity"))]
 
     def apply(self, sim) -> None:
         st, nl, pr = sim.state, sim.nl, self.params
-        self.loops.collision(st.position, st.velocity, st.kind, nl.start, nl.index, sim.fluid_idx, pr.distance * sim.l0,
+        collision_loops.collision(st.position, st.velocity, st.kind, nl.start, nl.index, sim.fluid_idx, pr.distance * sim.l0,
                           pr.restitution, sim.dt, sim.period)

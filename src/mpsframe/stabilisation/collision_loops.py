@@ -1,14 +1,9 @@
-"""Neighbour loop of the collision model: a loop template (conventions of :mod:`mpsframe.operators.mps`; loaded with
-:func:`mpsframe.operators.generate.load_loops`, never imported directly)."""
+"""The neighbour loop of the collision model (kernel-free: a plain numba module, compiled once for every kernel)."""
 
 import numpy as np
 from numba import njit
 
-from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT
 from mpsframe.operators.pairs import FLUID, sep
-
-#: fast-math flags of the parallel loops (see FASTMATH in :mod:`mpsframe.operators.mps`)
-FASTMATH = {"reassoc", "nsz", "arcp", "contract"}  # FASTMATH-FLAGS
 
 
 @njit(cache=True)

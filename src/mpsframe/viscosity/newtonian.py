@@ -10,7 +10,6 @@ from pydantic import Field
 
 from mpsframe.components import Params, ViscosityModel
 from mpsframe.operators.generate import load_loops
-from mpsframe.stages import StageFunction
 from mpsframe.viscosity.common import LOOPS, fluid_near_walls, nonfluid_sublist
 
 
@@ -88,9 +87,10 @@ class NewtonianViscosity(ViscosityModel):
         return self._vv
 
     def stage_functions(self, sim) -> list:
-        return [StageFunction("forces", "viscous acceleration", lambda s: self.add_acceleration(s, s.acc),
-                              reads=("position", "velocity", "neighbours"), writes=("acceleration",),
-                              hosts={"artificial_viscosity": self._adopt_artificial_viscosity})]
+        # the viscous pass can evaluate the artificial viscosity in the same neighbour loop
+        functions = super().stage_functions(sim)
+        functions[0].hosts = {"artificial_viscosity": self._adopt_artificial_viscosity}
+        return functions
 
     def _adopt_artificial_viscosity(self, stabiliser) -> None:
         """Evaluate the artificial viscosity of ``stabiliser`` inside this model's neighbour pass."""
