@@ -106,7 +106,14 @@ def load_config(source=None, /, **overrides):
     """
     from mpsframe.config import validate_config
 
-    return validate_config(_overridden_raw(source, overrides))
+    return validate_config(_overridden_raw(source, overrides), base_dir=_folder(source))
+
+
+def _folder(source):
+    """The config file's folder, against which relative paths inside it are read (None: not a file)."""
+    from mpsframe.config import config_folder
+
+    return config_folder(source) if isinstance(source, (str, os.PathLike)) else None
 
 
 # ---------------------------------------------------------------------------
@@ -170,7 +177,7 @@ def run(config=None, *, callback=None, progress: bool = False, return_result: bo
     from mpsframe.config import check_output_path, validate_config
     from mpsframe.simulation import Simulation
 
-    cfg = validate_config(_overridden_raw(config, overrides))
+    cfg = validate_config(_overridden_raw(config, overrides), base_dir=_folder(config))
     check_output_path(cfg.output.path)
     sim = Simulation(cfg)
     plugin = None

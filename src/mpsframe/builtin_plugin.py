@@ -71,3 +71,7 @@ def mpsframe_register(registry):
     registry.add("turbulence", SPSTurbulence)
     registry.add("boundary", LogLawBed)
     registry.add("scene", FreeSurfaceChannel)
+    # any geometry: shapes, CSG and STL/OBJ meshes
+    from mpsframe.scenes.geometry.scene import GeometryScene
+
+    registry.add("scene", GeometryScene)

@@ -278,8 +278,13 @@ def _format_value_error(err: dict, path: str, given) -> str:
     return f"{path}: given {json.dumps(given, default=str)}; {msg}"
 
 
-def validate_config(raw: dict, registry=None):
-    """Validate a raw (nested dict) config; return the pydantic SimulationConfig."""
+def validate_config(raw: dict, registry=None, base_dir=None):
+    """Validate a raw (nested dict) config; return the pydantic SimulationConfig.
+
+    ``base_dir`` is the folder that relative file paths inside the config (a scene's
+    mesh file) are read against: the config file's folder (:func:`load_config`); None:
+    the working directory. Validators see it as ``info.context["config_dir"]``.
+    """
     registry = registry or get_registry()
     raw = copy.deepcopy(raw or {})
     if not isinstance(raw, dict):
@@ -312,7 +317,7 @@ def validate_config(raw: dict, registry=None):
     raw["pressure"] = normalise_pressure(raw["pressure"], registry)  # pressure.eos / pressure.ppe subsections
     model = build_model(registry)
     try:
-        cfg = model.model_validate(raw)
+        cfg = model.model_validate(raw, context={"config_dir": None if base_dir is None else str(base_dir)})
     except ValidationError as exc:
         raise ConfigError(_format_validation_error(exc, raw, model, registry)) from None
     _check_choices(cfg, registry)
@@ -451,10 +456,16 @@ def check_output_path(path) -> None:
 
 
 def load_config(path=None, overrides=(), registry=None):
-    """Load YAML (or the default dam break when ``path`` is None), apply ``--set`` overrides, validate."""
+    """Load YAML (or the default dam break when ``path`` is None), apply ``--set`` overrides, validate
+    (relative file paths inside the config against the file's folder)."""
     raw = load_yaml(path) if path else default_raw()
     apply_overrides(raw, overrides)
-    return validate_config(raw, registry)
+    return validate_config(raw, registry, base_dir=config_folder(path))
+
+
+def config_folder(path):
+    """The folder that relative file paths of the config file ``path`` are read against (None: no file)."""
+    return Path(path).resolve().parent if path else None
 
 
 def apply_overrides(raw: dict, overrides) -> dict:

@@ -261,8 +261,10 @@ class Simulation:
                 owner[name] = label
 
     def explain(self) -> str:
-        """The step plan: stage, component, what it computes, reads and writes."""
-        return explain_plan(self.plan)
+        """The step plan: stage, component, what it computes, reads and writes; then the
+        scene's report on its layout, when it gives one."""
+        text = explain_plan(self.plan)
+        return f"{text}\n\n{self.layout.report}" if self.layout.report else text
 
     # ------------------------------------------------------------------ set-up
     def _resolve(self) -> dict:

@@ -22,6 +22,8 @@ class SceneLayout:
     length_scale : H [m] (column or water height), for dimensionless probes
     boundaries : boundary handlers the scene needs by default
     probes : probes the scene samples by default
+    info : what components may read about the layout (no particle indices when sortable)
+    report : text about the layout, printed by ``mpsframe run --explain`` (empty: none)
     """
 
     state: ParticleState
@@ -37,6 +39,7 @@ class SceneLayout:
     #: the simulation may renumber the particles along a space-filling curve for cache
     #: locality (only layouts whose ``info`` holds no particle indices)
     sortable: bool = False
+    report: str = ""
 
 
 def morton_order(pos, cell):
