@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mpsframe.scenes.geometry.shapes import Shape
+from mpsframe.scenes.geometry.base import Shape
 
 #: candidate (ray, triangle) or (point, triangle) pairs per block
 PAIR_BLOCK = 1 << 21

@@ -24,49 +24,11 @@ import itertools
 
 import numpy as np
 
+from mpsframe.scenes.geometry.base import Shape, _clip, _points
 from mpsframe.scenes.geometry.spec import AXES
 
 #: points per block of the polygon's (points x edges) arrays
 BLOCK = 1 << 20
-
-
-def _points(points, dim):
-    p = np.asarray(points, float)
-    return p.reshape(1, dim) if p.ndim == 1 else p
-
-
-def _clip(phi, cap):
-    return phi if cap is None else np.clip(phi, -cap, cap)
-
-
-class Shape:
-    """Base of the shapes. ``contains`` is ``signed_distance < 0`` unless a shape has a cheaper test."""
-
-    #: what the report calls it (the config key)
-    label = "shape"
-
-    def __init__(self, dim: int):
-        self.dim = dim
-
-    def signed_distance(self, points, cap=None) -> np.ndarray:
-        raise NotImplementedError
-
-    def contains(self, points) -> np.ndarray:
-        return self.signed_distance(points) < 0.0
-
-    def own_bounds(self):
-        """(lo, hi) of the whole shape (+-inf where unbounded)."""
-        raise NotImplementedError
-
-    def bounds(self, lo=None, hi=None):
-        """(lo, hi) of a box holding the part of the shape inside the box [lo, hi] (None: unclipped)."""
-        a, b = self.own_bounds()
-        if lo is not None:
-            a, b = np.maximum(a, lo), np.minimum(b, hi)
-        return a, b
-
-    def __repr__(self):
-        return f"{type(self).__name__}(dim={self.dim})"
 
 
 class Box(Shape):
