@@ -3,8 +3,8 @@
 # (walls left, right and bottom), an obstacle box 0.5a wide and 0.5a tall whose front face
 # stands 4a downstream of the left wall (x = 4a to 4.5a). The box reaches 0.5a below the bed,
 # so that its foot merges with the bed's wall layers instead of getting a wall layer of its own.
-# The surge hits the obstacle's front face at about t = 0.15 s; the same column without the
-# obstacle is configs/dam_break_wc.yaml.
+# The surge reaches the obstacle's front face at about t = 0.18 s and climbs it as a jet
+# (measured at this resolution); the same column without the obstacle: configs/dam_break_wc.yaml.
 scene:
   name: geometry
   dim: 2
