@@ -194,6 +194,17 @@ def test_mesh_rays_through_edges_and_vertices_count_once(tmp_path):
     assert np.array_equal(m.contains(g)[~on_surface], truth[~on_surface])
 
 
+def test_obj_with_quads_reads_as_the_box(tmp_path):
+    corners = [(x, y, z) for z in (0, 1) for y in (0, 2) for x in (0, 3)]  # x fastest: index = x + 2 y + 4 z
+    quads = [(1, 3, 4, 2), (5, 6, 8, 7), (1, 5, 7, 3), (2, 4, 8, 6), (1, 2, 6, 5), (3, 7, 8, 4)]  # 1-based, outward
+    obj = tmp_path / "box.obj"
+    obj.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "".join("f " + " ".join(map(str, q)) + "\n" for q in quads))
+    v, f = read_triangles(obj, "k")
+    assert len(f) == 12 and watertight_problem(f) is None
+    p = np.random.default_rng(2).uniform(-0.5, 3.5, (2000, 3))
+    assert np.array_equal(TriangleMesh(v, f).contains(p), Box([0, 0, 0], [3, 2, 1]).contains(p))
+
+
 @pytest.mark.parametrize("drop, flip, words", [(1, None, "not watertight"), (0, 3, "orientation is inconsistent")])
 def test_watertightness(tmp_path, drop, flip, words):
     v, f = read_triangles(write_box_stl(tmp_path / "b.stl", [0, 0, 0], [1, 1, 1], drop, flip), "k")

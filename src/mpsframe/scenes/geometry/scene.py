@@ -187,16 +187,20 @@ class GeometryScene(Scene):
         lat = geo.lattice
         counts = " x ".join(str(int(n)) for n in lat.i_hi - lat.i_lo)
         rule = "scene.velocity_scale" if pr.velocity_scale else ("sqrt(2 g H)" if self.config.fluid.gravity > 0 else "1 m/s without gravity")
+        snapped = lat.lo + lat.n_in * l0  # the domain's upper faces on the lattice (its cells' faces)
         report = {
             "regions": geo.report,
             "lattice": {"lo": lat.box_lo.tolist(), "hi": lat.box_hi.tolist(), "cells": (lat.i_hi - lat.i_lo).tolist(),
-                        "wall_layers": layers},
+                        "wall_layers": layers, "domain_hi": snapped.tolist()},
             "initial_pressure": pressure_text,
             "velocity_scale": f"U = {U:.6g} m/s ({rule}), H = {H:.6g} m",
         }
         box = ", ".join(f"{a} [{lat.box_lo[k]:.6g}, {lat.box_hi[k]:.6g}]" for k, a in enumerate(AXES[d]))
         text = (f"geometry: lattice {counts} cells of {l0:g} m over {box} m, {layers} wall layers; "
-                f"{nf} fluid, {len(pos) - nf} wall and ghost particles\n" + report_text(geo.report, d)
+                f"{nf} fluid, {len(pos) - nf} wall and ghost particles\n"
+                + "".join(f"  the domain ends at {a} = {snapped[k]:.6g} m on the lattice (scene.domain.hi {hi[k]:.6g} m)\n"
+                          for k, a in enumerate(AXES[d]) if abs(snapped[k] - hi[k]) > 1e-9 * l0)
+                + report_text(geo.report, d)
                 + f"\n  initial pressure: {pressure_text}\n  velocity scale: {report['velocity_scale']}")
         info = {"solids": dict(self._solids), "geometry_report": report, "water_depth": H, "surface": surface}
         return SceneLayout(state, grid_lo, grid_hi, fluid_lo, fluid_hi, U, H, boundaries=["wall"], probes=[],
