@@ -100,3 +100,11 @@ def test_ctrl_c_leaves_readable_file(tmp_path):
     assert ds.attrs["status"] == "interrupted"
     assert ds.sizes["time"] >= 3
     assert np.isfinite(ds.position.values).all()
+
+
+def test_python_dash_m_runs_the_same_command_line():
+    out = subprocess.run([sys.executable, "-m", "mpsframe", "--version"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0
+    from mpsframe._version import __version__
+
+    assert __version__ in out.stdout + out.stderr

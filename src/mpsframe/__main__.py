@@ -1,0 +1,7 @@
+"""``python -m mpsframe``: the same command line as ``mpsframe``."""
+
+import sys
+
+from mpsframe.cli import main
+
+sys.exit(main())
