@@ -391,9 +391,43 @@ def _check_choices(cfg, registry) -> None:
             raise ConfigError(f"output.variables.{i}: given {json.dumps(name)}; allowed with the chosen components: {', '.join(allowed)}")
 
 
+#: ``json_schema_extra`` flag of a component's Params field that names a file: a relative
+#: path written in a config file is read relative to that file's folder
+FILE_FIELD = "file"
+
+
+def resolve_file_paths(raw: dict, folder, registry=None) -> dict:
+    """Make the relative file paths of a raw config absolute, relative to ``folder``.
+
+    A file path is a string key of the section of a component chosen by a selector
+    (``scene``, ``pressure``, ...) whose field in that component's ``Params`` has
+    ``json_schema_extra={"file": True}`` (e.g. ``scene.path`` of the ``particles``
+    scene). Other sections, unknown components and non-string values are left as
+    they are (validation reports them). Changes ``raw`` in place and returns it.
+    """
+    import os
+
+    registry = registry or get_registry()
+    for key, (kind, selector, default) in SELECTORS.items():
+        section = raw.get(key)
+        if not isinstance(section, dict):
+            continue
+        try:
+            params = registry.get(kind, section.get(selector, default)).Params
+        except (UnknownComponentError, TypeError):
+            continue
+        for name, field in params.model_fields.items():
+            value = section.get(name)
+            extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+            if extra.get(FILE_FIELD) and isinstance(value, str) and value and not os.path.isabs(value):
+                section[name] = os.path.abspath(os.path.join(folder, value))
+    return raw
+
+
 def load_yaml(path) -> dict:
     """The raw config (nested dict) of a YAML file; every problem with the file is
-    one :class:`ConfigError` line naming the file."""
+    one :class:`ConfigError` line naming the file. Relative file paths of the
+    config (:func:`resolve_file_paths`) become absolute, relative to the file's folder."""
     p = Path(path)
     name = str(p)
     if not p.exists():
@@ -416,7 +450,7 @@ def load_yaml(path) -> dict:
     if not isinstance(data, dict):
         given = json.dumps(data, default=str)
         raise ConfigError(f"config file {name!r}: given {given[:60]}; expected a mapping of sections")
-    return data
+    return resolve_file_paths(data, p.parent)
 
 
 def _yaml_problem(exc) -> str:
