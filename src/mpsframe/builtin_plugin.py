@@ -71,3 +71,7 @@ def mpsframe_register(registry):
     registry.add("turbulence", SPSTurbulence)
     registry.add("boundary", LogLawBed)
     registry.add("scene", FreeSurfaceChannel)
+    # a layout made elsewhere: the initial particles read from a file
+    from mpsframe.io.particles_scene import ParticlesFromFile
+
+    registry.add("scene", ParticlesFromFile)
