@@ -30,6 +30,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Results, ParaView and restarts: results.md
+  - Particles from a file: particles_file.md
   - Python API: python.md
   - Config reference: config.md
   - Components:
