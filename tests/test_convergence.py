@@ -232,3 +232,29 @@ def test_study_with_refinement_end_to_end(tmp_path):
     assert ds["front_bias_convergence"].values[0] in ("monotonic", "oscillatory", "oscillatory_divergent", "divergent")
     assert ds["front_bias_distance"].attrs["units"] == "1" and ds["front_point"].values.tolist() == [0.25]
     assert {p.name for p in (tmp_path / "charts").glob("*.png")} == {"tiny_refine_curve.png", "tiny_refine_bias.png"}
+
+
+def test_refinement_curve_reads_a_sensor_series_by_its_own_time(tmp_path):
+    """A curve of a sensor's time series: its own time dimension and one point chosen with select."""
+    import json
+
+    import xarray as xr
+
+    from mpsframe.study.refinement import CurveSpec, read_curve
+
+    ts = np.linspace(0.0, 1.0, 101)
+    p = np.stack([100 * ts, 200 * ts], axis=1)
+    ds = xr.Dataset({"wall_pressure": (("wall_pressure_time", "wall_pressure_point"), p, {"units": "Pa"}),
+                     "front_position": (("time",), np.array([0.0, 1.0]))},
+                    coords={"time": [0.0, 1.0], "wall_pressure_time": ts, "wall_pressure_point": ["1", "3"]})
+    ds.attrs["config"] = json.dumps({"scene": {}, "fluid": {"gravity": 9.81}})
+    path = tmp_path / "run.nc"
+    ds.to_netcdf(path)
+    cs = CurveSpec(variable="wall_pressure", select={"wall_pressure_point": "3"}, grid=(0.0, 1.0, 0.25))
+    y, units = read_curve(path, cs)
+    assert units == "Pa"
+    np.testing.assert_allclose(y, [0.0, 50.0, 100.0, 150.0, 200.0])
+    with pytest.raises(KeyError, match="select"):
+        read_curve(path, CurveSpec(variable="wall_pressure", grid=(0.0, 1.0, 0.25)))
+    with pytest.raises(KeyError, match="not dimensions"):
+        read_curve(path, CurveSpec(variable="wall_pressure", select={"sensor": "1"}, grid=(0.0, 1.0, 0.25)))

@@ -41,7 +41,11 @@ class CurveSpec(BaseModel):
     """One curve of a ``refinement:`` section."""
 
     model_config = ConfigDict(extra="forbid")
-    variable: str = Field("front_position", description="per-frame output variable (dims: time)")
+    variable: str = Field("front_position", description="output variable: per frame (dims: time) or a sensor's time series "
+                                                         "(dims: its own time, then e.g. the sensor points; choose one with select)")
+    select: dict[str, Union[str, int]] = Field(
+        default_factory=dict, description="dimension -> coordinate value (e.g. {wall_pressure_point: '1'} or {dim: x}) "
+                                          "picking one series of a variable with more dimensions than its time")
     min_thickness: Optional[float] = Field(
         None, gt=0, description="with variable front_position: the front where the film is at least this thick [m], "
                                 "from the stored positions, instead of the probe's")
@@ -130,12 +134,31 @@ def read_curve(path, cs: CurveSpec) -> tuple[np.ndarray, str]:
         else:
             if cs.variable not in ds.variables:
                 raise KeyError(f"refinement curve: the output {path} has no variable {cs.variable!r}")
-            y, units = np.asarray(ds[cs.variable].values, float), ds[cs.variable].attrs.get("units", "")
+            t, y, units = _series(ds, cs, path)
     if cs.dam_break_units:
         a, g = cfg["scene"]["column_width"], cfg["fluid"]["gravity"]
         t, y, units = t * math.sqrt(2 * g / a), y / a, "1"
     ok = np.isfinite(y)
     return np.interp(grid, t[ok], y[ok], left=np.nan, right=np.nan), units
+
+
+def _series(ds, cs: CurveSpec, path):
+    """(time, values, units) of ``cs.variable``: its first dimension is its time (``time``
+    for per-frame variables, a sensor's own sample time otherwise); ``cs.select`` picks one
+    value along each further dimension."""
+    da = ds[cs.variable]
+    unknown = [d for d in cs.select if d not in da.dims]
+    if unknown:
+        raise KeyError(f"refinement curve {cs.variable!r}: select names {', '.join(unknown)}, which are not dimensions "
+                       f"of it in {path}; its dimensions: {', '.join(da.dims)}")
+    if cs.select:
+        da = da.sel(**cs.select)
+    if da.ndim != 1:
+        raise KeyError(f"refinement curve {cs.variable!r}: {da.ndim} dimensions ({', '.join(da.dims)}) left in {path}; "
+                       "choose one value along each but the time with select")
+    tdim = da.dims[0]
+    t = np.asarray(ds[tdim].values, float) if tdim in ds.variables else np.asarray(ds["time"].values, float)
+    return t, np.asarray(da.values, float), da.attrs.get("units", "")
 
 
 def _attrs(units, of, long_name):
