@@ -11,14 +11,16 @@ component but the metrics:
 - the example builds through :func:`mpsframe.config.validate_config`, the
   component is in the run (``sim.components``, or ``sim.kernel``), the run
   completes, and every variable that the run's components declare (per particle,
-  all of them chosen; per step; per frame, with its coordinates) is in the file
-  with a ``units`` attribute (flags: ``flag_values`` and ``flag_meanings``);
+  all of them chosen; per step; per frame, with its coordinates; time series,
+  with their time coordinates) is in the file with a ``units`` attribute
+  (flags: ``flag_values`` and ``flag_meanings``; names need none);
 - a run stopped at frame 1 and restarted from it (``Simulation.from_restart``,
   into a new file) ends bit for bit where the uninterrupted run ends (one numba
   thread, restart from the file's last complete frame: see tests/test_restart.py):
   positions, velocities, pressures, kinds, time, step and dt at every frame from
-  the restart frame on, and every per-frame sample and per-step statistic of the
-  components (wall-clock timings excepted);
+  the restart frame on, every per-frame sample and per-step statistic of the
+  components (wall-clock timings excepted), and every time series from the
+  restart on;
 - an unknown key in its config section is exit 2 with one line naming the dotted key.
 
 Metrics score a stored result instead: the run of their ``example_config``, made
@@ -172,6 +174,16 @@ def _check_declared_variables(sim, cfg, ds) -> None:
         for v in comp.frame_variables(sim):
             declared.append((label, "frame", v.name, ("time",) + tuple(v.dims)))
             declared += [(label, "coordinate", dim, (dim,)) for dim in v.coords]
+        for v in comp.series_variables(sim):
+            declared.append((label, "series", v.name, (v.series,) + tuple(v.dims)))
+            declared.append((label, "series time", v.series, (v.series,)))
+            for name, spec in v.coords.items():  # names (strings) need no units
+                dims = (name,) if len(spec) == 2 else tuple(spec[0])
+                if np.asarray(spec[-2]).dtype.kind in "USO":
+                    if name not in ds.variables or ds[name].dimensions != dims:
+                        problems.append(f"{label}: series coordinate {name!r} with dims {dims} is not in the file")
+                else:
+                    declared.append((label, "series coordinate", name, dims))
     for name in cfg.output.variables:
         if name not in ds.variables:
             problems.append(f"output.variables chose {name!r}, which is not in the file")
@@ -260,6 +272,16 @@ def test_component_runs_writes_its_variables_and_restarts_exactly(kind, name, tm
         np.testing.assert_array_equal(b[var], a[var][1:], err_msg=f"{var} after the restart")
     for var in step_vars:  # statistics since the previous frame: none at the restart frame itself
         np.testing.assert_array_equal(b[var][1:], a[var][2:], err_msg=f"{var} after the restart")
+    # time series: the continuation holds the samples the uninterrupted run took after the restart frame
+    t_restart = float(a["time"][1])
+    full_ds, cont_ds = load_output(full), load_output(cont)
+    for series in dict.fromkeys(v.series for _, c in sim.components for v in c.series_variables(sim)):
+        after = full_ds[series].values > t_restart
+        assert after.any(), f"series {series}: no sample after the restart frame"
+        np.testing.assert_array_equal(cont_ds[series].values, full_ds[series].values[after], err_msg=f"{series} after the restart")
+        for v in [v for _, c in sim.components for v in c.series_variables(sim) if v.series == series]:
+            np.testing.assert_array_equal(cont_ds[v.name].values, full_ds[v.name].values[after],
+                                          err_msg=f"{v.name} after the restart")
 
 
 def test_core_step_variables_declare_units():

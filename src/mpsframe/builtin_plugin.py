@@ -24,6 +24,14 @@ def mpsframe_register(registry):
     registry.add("scene", Hydrostatic)
     registry.add("probe", FrontProbe)
     registry.add("probe", TankProbe)
+    # sensors: time series on their own sampling interval
+    from mpsframe.probes.force_sensor import ForceSensor
+    from mpsframe.probes.pressure_sensor import PressureSensor
+    from mpsframe.probes.wave_gauge import WaveGauge
+
+    registry.add("probe", PressureSensor)
+    registry.add("probe", WaveGauge)
+    registry.add("probe", ForceSensor)
     # stabilisers and pressure-gradient forms
     from mpsframe.stabilisation.artificial_viscosity import ArtificialViscosity
     from mpsframe.stabilisation.collision import Collision

@@ -12,6 +12,12 @@ What one component needs from another (pressure targets, who owns the wall
 pressure, the surface pressure, the surface asymmetry, a shared storage pool) is
 requested through ``sim.couplings`` (:class:`mpsframe.couplings.Couplings`) in
 ``setup``, never by reaching into the other component.
+
+What a component writes it declares (:mod:`mpsframe.variables`): per-particle
+variables, per-step statistics and per-frame samples, written at every output
+frame, and time series that it samples on its own clock (every step, or every
+given seconds) and hands to the writer at every frame (``series_variables``,
+``drain_series``).
 """
 
 from __future__ import annotations
@@ -125,6 +131,32 @@ class Component:
 
     def sample(self, sim) -> dict:
         """``{var: value}`` of the per-frame variables for the current frame."""
+        return {}
+
+    def series_variables(self, sim) -> list[Variable]:
+        """Time series this component samples on its own clock (``scope="series"``,
+        :func:`mpsframe.variables.series`).
+
+        Each variable names its series' time dimension (``Variable.series``); the
+        writer creates it unlimited, with a coordinate variable of the same name
+        holding the sample times [s], and writes the static coordinates of the
+        declaration (``Variable.coords``) once. The variables of one series share
+        its time dimension. Default: none.
+        """
+        return []
+
+    def drain_series(self, sim) -> dict:
+        """The samples taken since the last call, ``{series: (times, {var: values})}``.
+
+        Called by the writer at every frame (before the restart states are saved)
+        and when the output is closed; ``times`` is (n,) [s] and each ``values``
+        (n, *dims) for the n samples of that series since the last call (n may be
+        0). The writer appends them to the file, so a component samples in a stage
+        function (stage ``after_positions``, where it sees the final state of the
+        step) and buffers the samples until then; a
+        :class:`mpsframe.series.SeriesRecorder` keeps the clock and the buffer and
+        saves the clock for restarts. Default: nothing.
+        """
         return {}
 
     # ---------------------------------------------------------------- restart
@@ -321,7 +353,8 @@ class Scene(Component):
 
 
 class Probe(Component):
-    """A derived time series sampled at every output frame (``variables``/``sample``)."""
+    """A derived quantity of the flow: sampled at every output frame (``variables``/``sample``),
+    or on its own clock as a time series (``series_variables``/``drain_series``: the sensors)."""
 
 
 class Stabiliser(Component):

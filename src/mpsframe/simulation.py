@@ -254,6 +254,9 @@ class Simulation:
         for label, comp in self.components:
             names = [v.name for v in comp.step_variables(self)] + [v.name for v in comp.frame_variables(self)]
             names += [v.name for producer, v in self.particle_outputs if producer is comp]
+            series = comp.series_variables(self)
+            names += list(dict.fromkeys([v.name for v in series] + [v.series for v in series]
+                                        + [c for v in series for c in v.coords]))
             for name in names:
                 if name in owner and owner[name] != label:
                     raise ConfigError(f"output variable {name!r}: declared by {owner[name]} and by {label}; "

@@ -1,6 +1,6 @@
 """Declarations of output variables: whoever produces a variable declares it.
 
-Three scopes:
+Four scopes:
 
 - per particle (``scope="particle"``): written at every frame with dims
   ``(time, particle, *dims)``; chosen with ``output.variables`` unless
@@ -9,7 +9,13 @@ Three scopes:
   ``(time, *dims)`` with the sizes (and optional coordinate values) in ``sizes``;
 - per step statistic (``scope="step"``): a scalar per frame that summarises the
   steps since the previous frame (the CG iteration counts of a solver, the
-  largest shift), dims ``(time,)``.
+  largest shift), dims ``(time,)``;
+- time series (``scope="series"``): values a component samples on its own
+  clock (a sensor every step or every given seconds), dims ``(series, *dims)``
+  where ``series`` names the series' own unlimited time dimension (a
+  coordinate variable of the same name holds the sample times [s]); the
+  component hands its buffered samples to the writer at every frame
+  (:meth:`mpsframe.components.Component.drain_series`).
 
 The netCDF writer, the restart reader and the validation of
 ``output.variables`` iterate over these declarations; no variable name is
@@ -46,12 +52,19 @@ class Variable:
         Per-particle only: the values are the component's ``state.extra`` array of
         the same name (so a restart reads it back from this variable).
     sizes : dict
-        Per-frame only: ``{dim: size}`` of the trailing dimensions.
+        Per-frame and series: ``{dim: size}`` of the trailing dimensions.
     coords : dict
-        Per-frame only: ``{dim: (values, attrs)}``, coordinate variables to write
-        with their dimension (e.g. the heights of a velocity profile).
+        Per-frame and series: ``{dim: (values, attrs)}``, coordinate variables to
+        write once with their dimension (e.g. the heights of a velocity profile;
+        strings for names, e.g. the names of sensing points). Series only, also
+        ``{name: (dims, values, attrs)}``: a static variable over other
+        dimensions, written once (e.g. the positions of the sensing points over
+        ``(point, dim)``).
     attrs : dict
         Further CF attributes (``flag_values``, ``flag_meanings``, ...).
+    series : str
+        Series only: the name of the series' own time dimension (and of its
+        coordinate variable of sample times); the variables of one series share it.
     """
 
     name: str
@@ -65,6 +78,7 @@ class Variable:
     sizes: dict = field(default_factory=dict)
     attrs: dict = field(default_factory=dict)
     coords: dict = field(default_factory=dict)
+    series: str = ""
 
     def cf_attrs(self) -> dict:
         """The attributes to write: units (when set), long_name, then ``attrs``."""
@@ -91,3 +105,9 @@ def frame(name, units, long_name, dims=(), sizes=None, coords=None, **attrs) -> 
     """A per-frame sampled value (see :class:`Variable`)."""
     return Variable(name, units, long_name, tuple(dims), "f8", "frame", False, False, dict(sizes or {}), attrs,
                     dict(coords or {}))
+
+
+def series(name, units, long_name, series, dims=(), sizes=None, coords=None, **attrs) -> Variable:
+    """A time series sampled on a component's own clock, dims ``(series, *dims)`` (see :class:`Variable`)."""
+    return Variable(name, units, long_name, tuple(dims), "f8", "series", False, False, dict(sizes or {}), attrs,
+                    dict(coords or {}), series)

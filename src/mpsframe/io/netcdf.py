@@ -38,6 +38,7 @@ from mpsframe._version import __version__
 from mpsframe.errors import ConfigError, RestartError
 from mpsframe.io.reader import UNWRITTEN, UNWRITTEN_TEXT, WRITTEN_KINDS, dataset_from_netcdf4
 from mpsframe.io.restart import FRAME_COMPLETE, RestartVariables
+from mpsframe.io.series import SeriesOutput
 from mpsframe.state import KIND_NAMES
 
 #: particles per chunk of the per-particle variables, at most (see :func:`particle_chunk`)
@@ -87,11 +88,14 @@ class NetCDFWriter:
     What it writes comes from the components' declarations
     (:mod:`mpsframe.variables`): the chosen per-particle variables
     (``sim.particle_outputs``), every component's per-step statistics and
-    per-frame samples, and the restart variables (:mod:`mpsframe.io.restart`).
+    per-frame samples, the time series the components sampled since the
+    previous frame (:mod:`mpsframe.io.series`), and the restart variables
+    (:mod:`mpsframe.io.restart`).
     """
 
     def __init__(self, path, sim, append_at: int | None = None):
         self.path = str(path)
+        self.sim = sim
         self.particle_outputs = list(sim.particle_outputs)
         self.variables = [v.name for _, v in self.particle_outputs]
         self.step_sources = [(comp, v) for _, comp in sim.components for v in comp.step_variables(sim)]
@@ -147,6 +151,7 @@ class NetCDFWriter:
             v = ds.createVariable(var.name, var.dtype, ("time",) + var.dims)
             _set_attrs(v, var.cf_attrs())
             v.mpsframe_source = label  # which component wrote it (for mpsframe plot)
+        self.series = SeriesOutput(ds, sim)
         self.restart = RestartVariables(ds, sim, self.variables, compression=codec, chunk=chunk)
         v = ds.createVariable(FRAME_COMPLETE, "i1", ("time",))
         v.long_name = "1 when every variable of the frame is written"
@@ -180,6 +185,7 @@ class NetCDFWriter:
         for comp in dict.fromkeys(c for _, c, _ in self.frame_sources):
             for name, value in comp.sample(sim).items():
                 ds[name][f, ...] = value
+        self.series.write(ds, sim, f)  # before the restart states: the components' buffers are empty then
         self.restart.write(ds, f, sim)
         if FRAME_COMPLETE in ds.variables:  # (absent from files of older versions)
             ds[FRAME_COMPLETE][f] = 1
@@ -225,6 +231,12 @@ class NetCDFWriter:
             self.ds = None
             what = f"lacks {', '.join(missing)}" if missing else "holds another particle count"
             raise RestartError(f"{self.path} {what}: write the continuation to a new file (--out)")
+        try:
+            self.series = SeriesOutput(ds, sim, append_at=frame)
+        except RestartError:
+            ds.close()
+            self.ds = None
+            raise
         self.restart = RestartVariables(ds, sim, self.variables, create=False)
         kinds = str(ds["pressure"].getncattr(WRITTEN_KINDS)).split() if (
             "pressure" in ds.variables and WRITTEN_KINDS in ds["pressure"].ncattrs()) else list(KIND_NAMES)
@@ -253,12 +265,15 @@ class NetCDFWriter:
         in-memory run (None for a file). ``stopped_by`` names a limit that ended the run early."""
         if self.ds is None:
             return None
-        self.set_attrs(status=status, **attrs)
-        if stopped_by:
-            self.ds.stopped_by = stopped_by
-        elif "stopped_by" in self.ds.ncattrs():  # a restart that ran on to the end
-            self.ds.delncattr("stopped_by")
-        data = dataset_from_netcdf4(self.ds) if self.in_memory else None
-        self.ds.close()
-        self.ds = None
+        try:
+            self.series.write(self.ds, self.sim)  # the samples taken after the last frame
+        finally:
+            self.set_attrs(status=status, **attrs)
+            if stopped_by:
+                self.ds.stopped_by = stopped_by
+            elif "stopped_by" in self.ds.ncattrs():  # a restart that ran on to the end
+                self.ds.delncattr("stopped_by")
+            data = dataset_from_netcdf4(self.ds) if self.in_memory else None
+            self.ds.close()
+            self.ds = None
         return data

@@ -33,6 +33,16 @@ other kinds (their values are not in the file).
 With plain xarray, the same is one line per variable::
 
     ds["position"] = ds["position"].fillna(ds["position"].isel(time=0))
+
+Time series
+-----------
+A series sampled on a component's own clock (a sensor) has its own unlimited
+time dimension (:mod:`mpsframe.io.series`), whose coordinate variable carries
+``valid_samples``: the samples that belong to the run. :func:`open_output` and
+:func:`dataset_from_netcdf4` cut each series there (a restart from an earlier
+point may leave samples of the first run behind it). Frames and series are
+independent: a series is not cut at the last complete frame, so a run ended
+between two frames keeps the samples it took after the last one.
 """
 
 from __future__ import annotations
@@ -49,6 +59,8 @@ UNWRITTEN = "unwritten_rows"
 UNWRITTEN_TEXT = "not rewritten while equal to frame 0: NaN after frame 0 means the value at time index 0"
 #: attribute naming the particle kinds whose rows are written at every frame (when not all are)
 WRITTEN_KINDS = "written_kinds"
+#: attribute of a series' time coordinate: how many of its samples belong to the run (mpsframe.io.series)
+VALID_SAMPLES = "valid_samples"
 #: attempts and pause [s] for a read that fails while the file is being written
 RETRIES, PAUSE = 5, 0.2
 
@@ -149,6 +161,17 @@ def frame_values(var, frame: int, kind=None) -> np.ndarray:
     return values
 
 
+def trim_series(ds):
+    """``ds`` with every time series cut at its ``valid_samples`` (module docstring)."""
+    cut = {}
+    for name in ds.dims:
+        if name in ds.variables and VALID_SAMPLES in ds[name].attrs:
+            n = int(ds[name].attrs[VALID_SAMPLES])
+            if n < ds.sizes[name]:
+                cut[name] = slice(0, n)
+    return ds.isel(cut) if cut else ds
+
+
 def _complete(ds):
     """``ds`` without a last frame that the writer has not finished (``frame_complete``)."""
     if "frame_complete" not in ds.variables:
@@ -199,7 +222,7 @@ def open_output(path, *, fill: bool = True, retries: int = RETRIES, dask: bool =
                 # lazy read could meet the writer in the middle of a frame
                 ds = _complete(ds).load()
                 ds.close()
-            return _complete(ds)
+            return trim_series(_complete(ds))
         except BaseException:
             ds.close()
             raise
@@ -235,9 +258,9 @@ def dataset_from_netcdf4(nc, fill: bool = True):
     """An open ``netCDF4.Dataset`` (e.g. an in-memory one) as an ``xarray.Dataset`` in memory."""
     import xarray as xr
 
-    ds = xr.open_dataset(xr.backends.NetCDF4DataStore(nc)).load()
+    ds = trim_series(xr.open_dataset(xr.backends.NetCDF4DataStore(nc)).load())
     return fill_unwritten(ds) if fill else ds
 
 
 __all__ = ["open_output", "load_output", "open_netcdf", "fill_unwritten", "frame_values", "dataset_from_netcdf4", "unlock_hdf5",
-           "UNWRITTEN", "WRITTEN_KINDS"]
+           "trim_series", "UNWRITTEN", "WRITTEN_KINDS", "VALID_SAMPLES"]
