@@ -132,12 +132,18 @@ class ForceSensor(Sensor):
     def measure(self, sim) -> dict:
         st = sim.state
         n, d = st.capacity, sim.dim
+        radius = max(sim.re, sim.re_lap)
         mask = np.zeros(n, bool)
         mask[self.body] = True
         query = mask.copy()
-        mask[sim.fluid_idx] = True
-        nl = build_neighbor_list(st.position, mask, max(sim.re, sim.re_lap), sim.layout.grid_lo, sim.layout.grid_hi,
-                                 sim.period, query)
+        # the fluid near the body's bounding box (along the axes that are not periodic)
+        fl = sim.fluid_idx
+        bpos = st.position[self.body]
+        fixed = sim.period <= 0
+        lo, hi = bpos.min(axis=0)[fixed] - radius, bpos.max(axis=0)[fixed] + radius
+        fpos = st.position[fl][:, fixed]
+        mask[fl[((fpos >= lo) & (fpos <= hi)).all(axis=1)]] = True
+        nl = build_neighbor_list(st.position, mask, radius, sim.layout.grid_lo, sim.layout.grid_hi, sim.period, query)
         wall_vel = sim.couplings.viscous_wall_velocity
         body_vel = np.ascontiguousarray((st.velocity if wall_vel is None else wall_vel)[self.body])
         fp, fv = np.zeros((len(self.body), d)), np.zeros((len(self.body), d))

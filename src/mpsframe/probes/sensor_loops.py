@@ -15,32 +15,81 @@ from mpsframe.kernels.builtin import spiky as weight  # KERNEL-IMPORT
 
 
 @njit(cache=True)
-def point_sums(points, pos, cand, values, radius, rmin, period, wsum, wvsum):
-    """At each point x_p: wsum_p = sum_j w(|x_p - x_j|, radius), wvsum_p = sum_j w values_j.
+def _separation(pos, j, x, period, dx):
+    """dx = r_j - x (minimum image along periodic axes); returns |dx|**2."""
+    r2 = 0.0
+    for k in range(pos.shape[1]):
+        v = pos[j, k] - x[k]
+        if period[k] > 0.0:
+            v -= period[k] * np.rint(v / period[k])
+        dx[k] = v
+        r2 += v * v
+    return r2
 
-    The sums run over the particles ``cand`` (indices into ``pos``) closer than
-    ``radius``; distances below ``rmin`` count as ``rmin`` (a singular kernel at a
-    point that coincides with a particle); ``period[k] > 0``: minimum image.
+
+@njit(cache=True)
+def face_sums(points, lo, hi, pos, fluid, values, radius, rmin, period, wsum, wvsum):
+    """At each point x_p of a face: wsum_p = sum_j w(|x_p - x_j|, radius), wvsum_p = sum_j w values_j.
+
+    j runs over the particles ``fluid`` closer than ``radius``; a particle farther
+    than ``radius`` from the box [lo, hi] around the points is skipped at once.
+    Distances below ``rmin`` count as ``rmin`` (a singular kernel at a point that
+    coincides with a particle); ``period[k] > 0``: minimum image.
     """
     d = pos.shape[1]
+    centre = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo) + radius
+    dx = np.empty(d)
     r2max = radius * radius
     for p in range(points.shape[0]):
-        sw = 0.0
-        swv = 0.0
-        for t in range(cand.shape[0]):
-            j = cand[t]
-            r2 = 0.0
-            for k in range(d):
-                dx = pos[j, k] - points[p, k]
-                if period[k] > 0.0:
-                    dx -= period[k] * np.rint(dx / period[k])
-                r2 += dx * dx
+        wsum[p] = 0.0
+        wvsum[p] = 0.0
+    for t in range(fluid.shape[0]):
+        j = fluid[t]
+        _separation(pos, j, centre, period, dx)
+        outside = False
+        for k in range(d):
+            if abs(dx[k]) > half[k]:
+                outside = True
+        if outside:
+            continue
+        for p in range(points.shape[0]):
+            r2 = _separation(pos, j, points[p], period, dx)
             if r2 < r2max:
                 w = weight(max(np.sqrt(r2), rmin), radius)
-                sw += w
-                swv += w * values[j]
-        wsum[p] = sw
-        wvsum[p] = swv
+                wsum[p] += w
+                wvsum[p] += w * values[j]
+
+
+@njit(cache=True)
+def line_density(foot, z0, dz, pos, fluid, radius, rmin, period, out):
+    """Number density n_k = sum_j w(|x_k - x_j|, radius) at the points x_k = (foot, z0 + (k + 1/2) dz)
+    of a vertical line (k < len(out)); j over the particles ``fluid``; ``foot`` the horizontal
+    position. Each particle visits only the points within ``radius`` of it."""
+    d = pos.shape[1]
+    h = d - 1
+    nz = out.shape[0]
+    r2max = radius * radius
+    for k in range(nz):
+        out[k] = 0.0
+    for t in range(fluid.shape[0]):
+        j = fluid[t]
+        rh2 = 0.0
+        for k in range(h):
+            v = pos[j, k] - foot[k]
+            if period[k] > 0.0:
+                v -= period[k] * np.rint(v / period[k])
+            rh2 += v * v
+        if rh2 >= r2max:
+            continue
+        zj = pos[j, h]
+        first = max(0, int(np.floor((zj - radius - z0) / dz - 0.5)))
+        last = min(nz - 1, int(np.ceil((zj + radius - z0) / dz - 0.5)))
+        for k in range(first, last + 1):
+            v = zj - (z0 + (k + 0.5) * dz)
+            r2 = rh2 + v * v
+            if r2 < r2max:
+                out[k] += weight(max(np.sqrt(r2), rmin), radius)
 
 
 @njit(cache=True)

@@ -99,7 +99,9 @@ class Sensor(Probe):
         raise NotImplementedError
 
     def stage_functions(self, sim) -> list[StageFunction]:
-        return [StageFunction("after_positions", f"{self.name} {self.label}", self._stage, reads=self.reads)]
+        every = self.params.every
+        clock = "every step" if every == 0 else f"every {every:g} s"
+        return [StageFunction("after_positions", f"series {self.label} ({clock})", self._stage, reads=self.reads)]
 
     def _stage(self, sim) -> None:
         t = sim.time + sim.dt  # the time of the state at the end of this step (Simulation.step adds dt after the plan)
@@ -129,10 +131,12 @@ class PointSensor(Sensor):
         d = sim.dim
         n = d if self.point_coordinates == "dim" else d - 1
         axes = ("x", "y", "z")[:d] if d == 3 else ("x", "y")
-        what = ", ".join(axes[:n])
+        what = f"{n} coordinate{'s' if n > 1 else ''} ({', '.join(axes[:n])})"
+        if self.point_coordinates != "dim":
+            what = f"the horizontal position, {what}"
         for k, pt in enumerate(self.params.points):
             if len(pt) != n:
-                raise ConfigError(f"{self.key}.points.{k}: given {pt}; expected {n} coordinate(s) ({what}) in scene.dim {d}")
+                raise ConfigError(f"{self.key}.points.{k}: given {pt}; expected {what} in scene.dim {d}")
         self.points = np.array(self.params.points, float).reshape(len(self.params.points), n)
         self.point_names = list(self.params.names or [str(k + 1) for k in range(len(self.points))])
 
@@ -147,15 +151,4 @@ class PointSensor(Sensor):
                                            {"units": "m", "long_name": f"position of the points of {self.label}"})}
 
 
-def near(pos, lo, hi, margin, period):
-    """Indices of the rows of ``pos`` within ``margin`` of the box [lo, hi] (minimum image where periodic)."""
-    centre = 0.5 * (np.asarray(lo) + np.asarray(hi))
-    half = 0.5 * (np.asarray(hi) - np.asarray(lo)) + margin
-    dx = pos - centre
-    for k in range(pos.shape[1]):
-        if period[k] > 0:
-            dx[:, k] -= period[k] * np.rint(dx[:, k] / period[k])
-    return np.nonzero((np.abs(dx) <= half).all(axis=1))[0]
-
-
-__all__ = ["Sensor", "PointSensor", "SensorParams", "PointSensorParams", "check_labels", "config_key", "near", "LOOPS"]
+__all__ = ["Sensor", "PointSensor", "SensorParams", "PointSensorParams", "check_labels", "config_key", "LOOPS"]

@@ -10,7 +10,7 @@ from pydantic import Field
 
 from mpsframe.errors import ConfigError
 from mpsframe.operators.generate import load_loops
-from mpsframe.probes.sensors import LOOPS, PointSensor, PointSensorParams, near
+from mpsframe.probes.sensors import LOOPS, PointSensor, PointSensorParams
 from mpsframe.variables import series
 
 
@@ -84,7 +84,6 @@ class WaveGauge(PointSensor):
         nz = max(1, math.ceil((self.top - self.bottom) / self.dz - 1e-9))
         self.z = self.bottom + (np.arange(nz) + 0.5) * self.dz
         self.foot = np.column_stack([self.points, np.full(len(self.points), self.bottom)])
-        self.lines = [np.column_stack([np.repeat(p[None, :], nz, axis=0), self.z]) for p in self.points]
         self.rmin = 1e-6 * l0 if sim.kernel.singular else 0.0
         self.loops = load_loops(LOOPS, sim.kernel)
         self.threshold = pr.wet_fraction * sim.n0
@@ -99,13 +98,9 @@ class WaveGauge(PointSensor):
         fl = sim.fluid_idx
         if self.params.spray_fraction > 0:
             fl = fl[st.number_density[fl] >= self.params.spray_fraction * sim.n0]
-        pos = st.position
-        ones = np.ones(st.capacity)
-        out = np.empty(len(self.lines))
-        for k, line in enumerate(self.lines):
-            cand = fl[near(pos[fl], line[0], line[-1], sim.re, sim.period)]
-            n, _ = np.zeros(len(line)), np.zeros(len(line))
-            if len(cand):
-                self.loops.point_sums(line, pos, cand, ones, sim.re, self.rmin, sim.period, n, _)
+        n = np.zeros(len(self.z))
+        out = np.empty(len(self.points))
+        for k, foot in enumerate(self.points):
+            self.loops.line_density(foot, self.bottom, self.dz, st.position, fl, sim.re, self.rmin, sim.period, n)
             out[k] = self.bottom + np.count_nonzero(n >= self.threshold) * self.dz
         return {self.label: out}
