@@ -43,6 +43,7 @@ nav:
       - Scenes: components/scene.md
       - Probes: components/probe.md
       - Metrics: components/metric.md
+  - Sensors: sensors.md
   - Writing a plugin: plugins.md
   - Architecture: architecture.md
   - Accuracy and stabilisation: accuracy.md

@@ -309,3 +309,38 @@ def test_bad_sensor_config_is_one_line_exit_2(tmp_path, capsys, probes, words):
     assert err.count("\n") == 0 and "Traceback" not in err, err
     for word in words:
         assert word in err, err
+
+
+# ---------------------------------------------------------------------------- docs, plot
+def test_the_sensor_page_config_and_reading_code_work(tmp_path, monkeypatch):
+    """docs/sensors.md: its YAML block is the shipped configs/tank_sensors.yaml's (probes), and
+    its python block reads that config's output (run here to t = 0.004 s)."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "sensors.md").read_text()
+    shown = yaml.safe_load(re.search(r"```yaml\n(.*?)```", page, re.S).group(1))["probes"]
+    config = yaml.safe_load((root / "configs" / "tank_sensors.yaml").read_text())
+    assert all(p in config["probes"] for p in shown)
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(root / "configs" / "tank_sensors.yaml"), "--set", "time.end=0.004", "--set",
+                 "output.every=0.002", "-q"]) == 0
+    code = re.search(r"```python\n(.*?)```", page, re.S).group(1)
+    env = {}
+    exec(compile(code, "docs/sensors.md", "exec"), env)
+    assert env["bed"].dims == ("wall_pressure_time",) and env["t"].size == env["bed"].size
+    assert float(env["fy"][-1]) < 0 < float(env["bed"].mean())
+
+
+def test_plot_draws_a_series_against_its_own_times(tmp_path):
+    from mpsframe.analysis.plotting import Output, series_figure, series_variables
+
+    path = tmp_path / "out.nc"
+    assert main(["run", str(_config_file(tmp_path, "a.yaml", 0.004)), "--out", str(path), "-q"]) == 0
+    with Output(path) as out:
+        assert {"wall_pressure", "gauge", "bed_force", "bed_moment"} <= set(series_variables(out))
+        fig, summary = series_figure(out, "wall_pressure")
+        lines = fig.axes[0].get_lines()
+        assert len(lines) == 2 and summary == "wall_pressure: 2 series"
+        np.testing.assert_array_equal(lines[0].get_xdata(), out.ds["wall_pressure_time"].values)

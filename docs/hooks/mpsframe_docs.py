@@ -268,7 +268,8 @@ def config_reference() -> str:
         elif key == "probes":
             out.append("## `probes`\n")
             out.append("A list of probes, each `{name: ..., <keys>}`; default: the probes the scene names. "
-                       "Each probe writes its variables at every output frame.\n")
+                       "Each probe writes its variables at every output frame; a sensor (`pressure_sensor`, `wave_gauge`, "
+                       "`force`) writes a time series on its own interval instead ([Sensors](sensors.md)).\n")
             inner = _union_members(field.annotation)[0]  # list[...]
             probe_types = _union_members(typing.get_args(_strip_annotated(inner))[0])
             for pm in probe_types:

@@ -425,7 +425,8 @@ def series_figure(out: Output, var: str):
     """A chart of one probe variable against time, with its reference data where one applies.
 
     A variable with one more dimension is drawn as one line per index when
-    that dimension is short (gauges), else as profiles at up to five times.
+    that dimension is short (gauges), else as profiles at up to five times. A
+    time series of a sensor is drawn against its own sample times.
 
     Returns
     -------
@@ -440,14 +441,16 @@ def series_figure(out: Output, var: str):
 
     ds = out.ds.isel(time=slice(0, out.nframes))
     da = ds[var]
+    tdim = da.dims[0]
+    times = out.times if tdim == "time" else np.asarray(ds[tdim].values, float)  # a series: its own times
     units = da.attrs.get("units", "")
     long = da.attrs.get("long_name", var)
     fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
-    ref = reference_for(out.config, var, da.attrs) if da.ndim == 1 else None
+    ref = reference_for(out.config, var, da.attrs) if da.ndim == 1 and tdim == "time" else None
     if ref is not None:
         summary = ref.draw(ax, ds)
     elif da.ndim == 1:
-        ax.plot(out.times, da.values, "-", color="C0")
+        ax.plot(times, da.values, "-", color="C0")
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"{long} [{units}]" if units else long)
         ax.set_title(long, fontsize=10)
@@ -459,12 +462,12 @@ def series_figure(out: Output, var: str):
         cunits = ds[other].attrs.get("units", "") if other in ds.variables else ""
         if da.sizes[other] <= 12:
             for i in range(da.sizes[other]):
-                ax.plot(out.times, da.isel({other: i}).values, "-", label=f"{other} = {coord[i]}")
+                ax.plot(times, da.isel({other: i}).values, "-", label=f"{other} = {coord[i]}")
             ax.set_xlabel("t [s]")
             ax.set_ylabel(f"{long} [{units}]" if units else long)
         else:
-            for f in sorted(set(np.linspace(0, out.nframes - 1, min(5, out.nframes)).astype(int))):
-                ax.plot(da.isel(time=f).values, coord, "-", label=f"t = {out.times[f]:.3g} s")
+            for f in sorted(set(np.linspace(0, len(times) - 1, min(5, len(times))).astype(int))):
+                ax.plot(da.isel({tdim: f}).values, coord, "-", label=f"t = {times[f]:.3g} s")
             ax.set_xlabel(f"{long} [{units}]" if units else long)
             ax.set_ylabel(f"{other} [{cunits}]" if cunits else other)
         ax.set_title(long, fontsize=10)
