@@ -20,6 +20,9 @@ position or velocity changed (attribute ``written_kinds``). The particle kind
 is written whole at every frame. :func:`mpsframe.io.reader.open_output` fills
 the rows in.
 
+Time series that components sample on their own clock (sensors) are appended
+at every frame, each along its own unlimited dimension (:mod:`mpsframe.io.series`).
+
 ``path=None`` writes to an in-memory (diskless) netCDF4 dataset instead of a
 file: :meth:`NetCDFWriter.close` then returns it as an ``xarray.Dataset``.
 """
