@@ -156,6 +156,24 @@ def test_every_step_and_every_interval_give_the_right_samples_and_times():
     np.testing.assert_array_equal(ds["ms"].values, ds["each"].values[np.searchsorted(t_each, t_ms)])
 
 
+def test_recorder_clock_skips_sample_times_a_long_step_jumps_over():
+    from mpsframe.series import SeriesRecorder
+
+    rec = SeriesRecorder(1e-3)
+    assert not rec.due(0.0)  # the first sample is the initial state's, taken at the first drain
+    times, values = rec.drain(0.0, lambda: {"v": 1.0})
+    assert list(times) == [0.0] and list(values["v"]) == [1.0]
+    assert not rec.due(0.0009) and rec.due(0.001 - 1e-13)  # within 1e-9 every of the sample time
+    rec.record(0.0025, {"v": 2.0})  # one step over 1 ms and 2 ms: one sample, next at 3 ms
+    assert not rec.due(0.0029) and rec.due(0.003)
+    assert rec.restart_state()["next_index"] == 3
+    times, values = rec.drain(0.003, lambda: {"v": np.nan})
+    assert list(times) == [0.0025] and list(values["v"]) == [2.0]
+    every_step = SeriesRecorder(0.0)
+    every_step.drain(0.0, lambda: {"v": 0.0})
+    assert every_step.due(1e-9) and every_step.due(5.0)
+
+
 # ---------------------------------------------------------------------------- restarts, interrupts, reading
 SENSORS = [{"name": "pressure_sensor", "label": "wall_pressure", "points": [[0.0, 0.02], [0.02, 0.0]],
             "normal": [[1.0, 0.0], [0.0, 1.0]], "names": ["left", "bed"]},

@@ -48,8 +48,8 @@ class SeriesRecorder:
         self.next_index = 0
         #: whether the first sample (of the initial state) was taken
         self.started = False
-        self._times: list[float] = []
-        self._rows: list[dict] = []
+        #: buffered (time, {name: value}) pairs; one list, so that a drain from a signal handler sees whole samples
+        self._samples: list[tuple] = []
 
     def due(self, t: float) -> bool:
         """Whether a sample is due for the state at simulated time ``t`` [s] (the end of a step)."""
@@ -61,8 +61,7 @@ class SeriesRecorder:
 
     def record(self, t: float, values: dict) -> None:
         """Buffer the sample ``{name: value}`` of the state at time ``t`` and move the clock on."""
-        self._times.append(float(t))
-        self._rows.append({k: np.array(v, dtype=float, copy=True) for k, v in values.items()})
+        self._samples.append((float(t), {k: np.array(v, dtype=float, copy=True) for k, v in values.items()}))
         self.started = True
         if self.every > 0.0:
             reached = int(math.floor(t / self.every + TOLERANCE)) + 1
@@ -76,10 +75,10 @@ class SeriesRecorder:
         """
         if not self.started:
             self.record(t, sample())
-        times = np.asarray(self._times, float)
-        names = self._rows[0].keys() if self._rows else ()
-        values = {k: np.stack([row[k] for row in self._rows]) for k in names}
-        self._times, self._rows = [], []
+        samples, self._samples = self._samples, []
+        times = np.array([t for t, _ in samples], float)
+        names = samples[0][1].keys() if samples else ()
+        values = {k: np.stack([row[k] for _, row in samples]) for k in names}
         return times, values
 
     def restart_state(self) -> dict:
@@ -90,7 +89,7 @@ class SeriesRecorder:
         """Restore :meth:`restart_state`."""
         self.next_index = int(values["next_index"])
         self.started = bool(int(values["started"]))
-        self._times, self._rows = [], []
+        self._samples = []
 
 
 __all__ = ["SeriesRecorder", "TOLERANCE"]
