@@ -83,8 +83,8 @@ class PressureSensor(PointSensor):
     the given points [m].
 
     Cost: one compiled pass over the fluid particles per sensor (a box test,
-    then the kernel sum for the few inside); measured 0.1 ms per sensor and
-    sample at 20,000 fluid particles (2D).
+    then the kernel sum for the few inside); measured 0.4 ms per sensor and
+    sample at 20,000 fluid particles (2D, one thread).
     """
 
     name = "pressure_sensor"
