@@ -58,10 +58,11 @@ class WaveGauge(PointSensor):
     ``{label}_position`` (point, dim) is the foot of each gauge (its horizontal
     position and ``bottom``).
 
-    The practice follows wave-gauge probes of particle codes (the DualSPHysics
-    MeasureTool's free-surface elevation from a kernel mass threshold: Crespo et
-    al. 2015, Comput. Phys. Commun. 187:204-216); the number-density threshold
-    is the MPS counterpart of their mass threshold.
+    It is the MPS counterpart of the free-surface gauges of SPH post-processing
+    tools, which search a vertical line for where a kernel-interpolated mass
+    falls below a fraction of its bulk value (e.g. the DualSPHysics MeasureTool:
+    Crespo et al. 2015, Comput. Phys. Commun. 187:204-216); the number density
+    is that mass divided by the particle mass.
     """
 
     name = "wave_gauge"
