@@ -30,6 +30,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Results, ParaView and restarts: results.md
+  - Particles from a file: particles_file.md
   - Python API: python.md
   - Config reference: config.md
   - Components:
@@ -44,6 +45,7 @@ nav:
       - Probes: components/probe.md
       - Metrics: components/metric.md
   - Geometry (shapes, STL): geometry.md
+  - Sensors: sensors.md
   - Writing a plugin: plugins.md
   - Architecture: architecture.md
   - Accuracy and stabilisation: accuracy.md

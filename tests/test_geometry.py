@@ -382,6 +382,17 @@ def test_published_solids_select_their_particles_and_the_report_counts_them():
     json.dumps(lay.info["geometry_report"])  # plain data
 
 
+def test_a_force_sensor_takes_the_published_obstacle():
+    from mpsframe.scenes.geometry.scene import GeometryScene
+
+    raw = {**GeometryScene.example_config, "output": {"path": None, "progress": False},
+           "probes": [{"name": "force", "label": "obstacle", "solid": "obstacle", "every": 0.0}]}
+    sim = simulation(raw)
+    probe = next(p for p in sim.probes if p.name == "force")
+    counts = sim.layout.info["geometry_report"]["regions"]["scene.solids.obstacle"]["particles"]
+    assert len(probe.body) == counts["wall"] + counts["ghost"]
+
+
 def test_explain_prints_the_report(capsys, tmp_path):
     assert main(["run", "configs/dam_break_obstacle.yaml", "--explain"]) == 0
     out = capsys.readouterr().out

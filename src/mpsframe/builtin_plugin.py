@@ -24,6 +24,14 @@ def mpsframe_register(registry):
     registry.add("scene", Hydrostatic)
     registry.add("probe", FrontProbe)
     registry.add("probe", TankProbe)
+    # sensors: time series on their own sampling interval
+    from mpsframe.probes.force_sensor import ForceSensor
+    from mpsframe.probes.pressure_sensor import PressureSensor
+    from mpsframe.probes.wave_gauge import WaveGauge
+
+    registry.add("probe", PressureSensor)
+    registry.add("probe", WaveGauge)
+    registry.add("probe", ForceSensor)
     # stabilisers and pressure-gradient forms
     from mpsframe.stabilisation.artificial_viscosity import ArtificialViscosity
     from mpsframe.stabilisation.collision import Collision
@@ -71,6 +79,10 @@ def mpsframe_register(registry):
     registry.add("turbulence", SPSTurbulence)
     registry.add("boundary", LogLawBed)
     registry.add("scene", FreeSurfaceChannel)
+    # a layout made elsewhere: the initial particles read from a file
+    from mpsframe.io.particles_scene import ParticlesFromFile
+
+    registry.add("scene", ParticlesFromFile)
     # any geometry: shapes, CSG and STL/OBJ meshes
     from mpsframe.scenes.geometry.scene import GeometryScene
 

@@ -278,13 +278,8 @@ def _format_value_error(err: dict, path: str, given) -> str:
     return f"{path}: given {json.dumps(given, default=str)}; {msg}"
 
 
-def validate_config(raw: dict, registry=None, base_dir=None):
-    """Validate a raw (nested dict) config; return the pydantic SimulationConfig.
-
-    ``base_dir`` is the folder that relative file paths inside the config (a scene's
-    mesh file) are read against: the config file's folder (:func:`load_config`); None:
-    the working directory. Validators see it as ``info.context["config_dir"]``.
-    """
+def validate_config(raw: dict, registry=None):
+    """Validate a raw (nested dict) config; return the pydantic SimulationConfig."""
     registry = registry or get_registry()
     raw = copy.deepcopy(raw or {})
     if not isinstance(raw, dict):
@@ -317,7 +312,7 @@ def validate_config(raw: dict, registry=None, base_dir=None):
     raw["pressure"] = normalise_pressure(raw["pressure"], registry)  # pressure.eos / pressure.ppe subsections
     model = build_model(registry)
     try:
-        cfg = model.model_validate(raw, context={"config_dir": None if base_dir is None else str(base_dir)})
+        cfg = model.model_validate(raw)
     except ValidationError as exc:
         raise ConfigError(_format_validation_error(exc, raw, model, registry)) from None
     _check_choices(cfg, registry)
@@ -396,9 +391,78 @@ def _check_choices(cfg, registry) -> None:
             raise ConfigError(f"output.variables.{i}: given {json.dumps(name)}; allowed with the chosen components: {', '.join(allowed)}")
 
 
+#: ``json_schema_extra`` flag of a component's Params field that names a file: a relative
+#: path written in a config file is read relative to that file's folder
+FILE_FIELD = "file"
+
+
+def resolve_file_paths(raw: dict, folder, registry=None) -> dict:
+    """Make the relative file paths of a raw config absolute, relative to ``folder``.
+
+    A file path is a string key of the section of a component chosen by a selector
+    (``scene``, ``pressure``, ...) whose field in that component's ``Params`` has
+    ``json_schema_extra={"file": True}`` (e.g. ``scene.path`` of the ``particles``
+    scene), also inside the section's nested models, lists and mappings of models
+    (``scene.solids.<name>.mesh.path`` of the ``geometry`` scene). Other sections,
+    unknown components and non-string values are left as they are (validation
+    reports them). Changes ``raw`` in place and returns it.
+    """
+    registry = registry or get_registry()
+    for key, (kind, selector, default) in SELECTORS.items():
+        section = raw.get(key)
+        if not isinstance(section, dict):
+            continue
+        try:
+            params = registry.get(kind, section.get(selector, default)).Params
+        except (UnknownComponentError, TypeError):
+            continue
+        _resolve_files(section, params, folder)
+    return raw
+
+
+def _resolve_files(section: dict, model, folder) -> None:
+    """The file fields of ``model`` in the mapping ``section`` made absolute, recursively."""
+    import os
+
+    for name, field in model.model_fields.items():
+        value = section.get(name)
+        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+        if extra.get(FILE_FIELD) and isinstance(value, str) and value and not os.path.isabs(value):
+            section[name] = os.path.abspath(os.path.join(folder, value))
+        elif isinstance(value, (dict, list)):
+            for sub, item in _nested_models(field.annotation, value):
+                _resolve_files(item, sub, folder)
+
+
+def _nested_models(annotation, value):
+    """(model, mapping) pairs of the models that ``annotation`` nests in ``value``: a model
+    (or an optional one), a list of them, a mapping of names to them."""
+    import types
+    import typing
+
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation = typing.get_args(annotation)[0]
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        for member in typing.get_args(annotation):
+            yield from _nested_models(member, value)
+    elif isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        if isinstance(value, dict):
+            yield annotation, value
+    elif origin is list and isinstance(value, list):
+        (item,) = typing.get_args(annotation) or (None,)
+        for v in value:
+            yield from _nested_models(item, v)
+    elif origin is dict and isinstance(value, dict):
+        args = typing.get_args(annotation)
+        for v in value.values():
+            yield from _nested_models(args[1] if len(args) == 2 else None, v)
+
+
 def load_yaml(path) -> dict:
     """The raw config (nested dict) of a YAML file; every problem with the file is
-    one :class:`ConfigError` line naming the file."""
+    one :class:`ConfigError` line naming the file. Relative file paths of the
+    config (:func:`resolve_file_paths`) become absolute, relative to the file's folder."""
     p = Path(path)
     name = str(p)
     if not p.exists():
@@ -421,7 +485,7 @@ def load_yaml(path) -> dict:
     if not isinstance(data, dict):
         given = json.dumps(data, default=str)
         raise ConfigError(f"config file {name!r}: given {given[:60]}; expected a mapping of sections")
-    return data
+    return resolve_file_paths(data, p.parent)
 
 
 def _yaml_problem(exc) -> str:
@@ -456,16 +520,10 @@ def check_output_path(path) -> None:
 
 
 def load_config(path=None, overrides=(), registry=None):
-    """Load YAML (or the default dam break when ``path`` is None), apply ``--set`` overrides, validate
-    (relative file paths inside the config against the file's folder)."""
+    """Load YAML (or the default dam break when ``path`` is None), apply ``--set`` overrides, validate."""
     raw = load_yaml(path) if path else default_raw()
     apply_overrides(raw, overrides)
-    return validate_config(raw, registry, base_dir=config_folder(path))
-
-
-def config_folder(path):
-    """The folder that relative file paths of the config file ``path`` are read against (None: no file)."""
-    return Path(path).resolve().parent if path else None
+    return validate_config(raw, registry)
 
 
 def apply_overrides(raw: dict, overrides) -> dict:

@@ -11,11 +11,10 @@ Every message is one line that starts with the dotted key.
 from __future__ import annotations
 
 import json
-import os
 from typing import ClassVar, Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_serializer, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
 
 #: the keys of a shape mapping, in the order the messages list them
 SHAPE_KEYS = ("box", "polygon", "cylinder", "half_space", "mesh", "union", "intersection", "difference")
@@ -53,21 +52,11 @@ class HalfSpaceSpec(_Spec):
 
 
 class MeshSpec(_Spec):
-    path: str = Field(..., description="STL or OBJ file (3D only); relative to the config file's folder, "
-                                       "or to the working directory for a config that is not a file")
+    path: str = Field(..., min_length=1, json_schema_extra={"file": True},
+                      description="STL or OBJ file (3D only); a relative path in a config file is read from that file's "
+                                  "folder (a config that is not a file: the working directory)")
     scale: float = Field(1.0, gt=0, description="factor on the file's coordinates (0.001 for a file in mm)")
     translate: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="shift after scaling [m]")
-
-    @field_validator("path")
-    @classmethod
-    def _absolute(cls, value: str, info: ValidationInfo) -> str:
-        """The path made absolute: against ``context["config_dir"]`` when validation has one
-        (:func:`mpsframe.config.validate_config` with ``base_dir``), else the working directory."""
-        path = os.path.expanduser(value)
-        base = (info.context or {}).get("config_dir")
-        if base is not None and not os.path.isabs(path):
-            path = os.path.join(str(base), path)
-        return os.path.abspath(path)
 
 
 class ShapeSpec(_Spec):
