@@ -32,6 +32,18 @@ stabilisation:
   artificial_viscosity: 0.1
 time:
   end: 0.54                                    # T = t sqrt(2 g / a) = 10
+probes:
+  - {name: front}                              # the surge front (connected body)
+  - name: force                                # force and moment of the water on the obstacle
+    label: obstacle
+    solid: obstacle
+    every: 0.001
+  - name: pressure_sensor                      # on the obstacle's upstream face, 0.1a and 0.3a above the bed
+    label: face_pressure
+    every: 0.0005
+    points: [[0.2286, 0.005715], [0.2286, 0.017145]]
+    names: ["0.1a", "0.3a"]
+    normal: [-1.0, 0.0]
 output:
   path: dam_break_obstacle.nc
   every: 0.005

@@ -258,3 +258,19 @@ def test_refinement_curve_reads_a_sensor_series_by_its_own_time(tmp_path):
         read_curve(path, CurveSpec(variable="wall_pressure", grid=(0.0, 1.0, 0.25)))
     with pytest.raises(KeyError, match="not dimensions"):
         read_curve(path, CurveSpec(variable="wall_pressure", select={"sensor": "1"}, grid=(0.0, 1.0, 0.25)))
+
+
+def test_curve_without_points_writes_no_pointwise_variables(tmp_path):
+    """A curve with no pointwise results (a sensor series, say) adds no empty variables, and the file writes."""
+    import xarray as xr
+
+    from mpsframe.study.refinement import RefinementSpec, add_convergence
+    from mpsframe.study.results import write_dataset
+
+    ds, h = _refined_ds()
+    spec = RefinementSpec(curves={"force": {"variable": "obstacle_force", "grid": (0.0, 1.0, 0.1)}})
+    t = np.arange(11) * 0.1
+    out = add_convergence(ds, spec, curves={"force": np.array([t + hk * t for hk in h])})
+    assert "force_point_convergence" not in out and "force_point" not in out.coords
+    write_dataset(out, tmp_path / "r.nc")
+    assert xr.load_dataset(tmp_path / "r.nc")["force_convergence"].values[0] == "monotonic"

@@ -271,7 +271,8 @@ def _add_curve(ds, name, cs, spec, h, groups, given):
     gdim, pdim = f"{name}_grid", f"{name}_point"
     xu = "1" if cs.dam_break_units else "s"
     ds.coords[gdim] = (gdim, grid, {"units": xu, "long_name": "T = t sqrt(2 g / a)" if cs.dam_break_units else "time"})
-    ds.coords[pdim] = (pdim, pts, {"units": xu, "long_name": f"grid values of the pointwise results of {name}"})
+    if len(pts):
+        ds.coords[pdim] = (pdim, pts, {"units": xu, "long_name": f"grid values of the pointwise results of {name}"})
     what = f"{cs.variable}" + (f" (film >= {cs.min_thickness} m)" if cs.min_thickness else "") + (" / a" if cs.dam_break_units else "")
     ds[name] = (("case", gdim), vals, _attrs(yu, name, f"{what} on the common grid"))
     ds[f"{name}_extrapolated"] = (("case", gdim), ext, _attrs(yu, name, f"Richardson-extrapolated {what}, global order"))
@@ -284,6 +285,8 @@ def _add_curve(ds, name, cs, spec, h, groups, given):
     for k, (u, ln) in longs.items():
         ds[f"{name}_{k}"] = ("case", glob[k], _attrs(u, name, ln))
     ds[f"{name}_convergence"] = ("case", verdict, {"convergence_of": name, "long_name": f"global convergence of {name}"})
+    if not len(pts):  # no pointwise results (and no empty string variable, which netCDF cannot write)
+        return
     ds[f"{name}_point_order"] = (("case", pdim), pord, _attrs("1", name, "pointwise observed order"))
     ds[f"{name}_point_extrapolated"] = (("case", pdim), pext, _attrs(yu, name, "pointwise extrapolated value"))
     ds[f"{name}_point_gci_fine"] = (("case", pdim), pgci, _attrs(yu, name, "pointwise GCI of the finest resolution"))
