@@ -2,7 +2,7 @@
 # (2014), J. Fluids Struct. 48:407-434, the H = 300 mm case: the scene and sensors of
 # configs/lobovsky_wc.yaml (column H = 0.3 m high, 2H long, tank 1.61 m long, pressure sensors 1, 3, 4
 # on the downstream wall at z = 3, 30, 80 mm, every step) with the pressure Poisson equation;
-# numerical settings of configs/dam_break_ppe.yaml. H / spacing = 50, to t* = t sqrt(g/H) = 7.
+# numerical settings of configs/dam_break_ppe.yaml but an artificial viscosity of 0.02. H / spacing = 50, to t* = t sqrt(g/H) = 7.
 # H / spacing = 100:
 #   mpsframe run configs/lobovsky_ppe.yaml --set scene.spacing=0.003 --set output.path=lobovsky_ppe_100.nc
 # Table and charts against the experiment:
@@ -45,7 +45,7 @@ pressure:
     clipped_step: reuse       # the step shortened to land on a frame reuses the last pressure
 stabilisation:
   gradient: difference        # p_j - p_hat_i (Koshizuka et al. 1998)
-  artificial_viscosity: 0.1   # as configs/lobovsky_wc.yaml
+  artificial_viscosity: 0.02  # Monaghan alpha, MPS form: 0.1 (the dam break's) delays the impact (docs/impact_pressure.md)
   collision:
     enabled: false
 time:

@@ -2,7 +2,7 @@
 # J. Fluids Struct. 48:407-434, the H = 300 mm case: a water column H = 0.3 m high and 2H = 0.6 m
 # long at the upstream wall of a tank 1.61 m long; pressure sensors on the downstream wall centred
 # at z = 3, 30 and 80 mm above the bed (the paper's sensors 1, 3, 4), sampled at every step.
-# H / spacing = 50; numerical settings of configs/dam_break_wc.yaml. To t* = t sqrt(g/H) = 7.
+# H / spacing = 50; numerical settings of configs/dam_break_wc.yaml but an artificial viscosity of 0.02. To t* = t sqrt(g/H) = 7.
 # H / spacing = 100:
 #   mpsframe run configs/lobovsky_wc.yaml --set scene.spacing=0.003 --set output.path=lobovsky_wc_100.nc
 # Table (impact time, first peak, mean p* over 2.4 <= t* <= 7, noise) and charts against the experiment:
@@ -33,7 +33,7 @@ pressure:
     sound_speed_factor: 10.0  # c0 = 10 x the scene's velocity scale
 stabilisation:
   gradient: difference        # p_j - p_hat_i (Koshizuka et al. 1998)
-  artificial_viscosity: 0.1   # Monaghan alpha, MPS form (acoustic damping)
+  artificial_viscosity: 0.02  # Monaghan alpha, MPS form: 0.1 (the dam break's) delays the impact (docs/impact_pressure.md)
 time:
   end: 1.2242                 # t* = t sqrt(g/H) = 7.0
   courant: 0.2
