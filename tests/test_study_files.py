@@ -22,8 +22,8 @@ def _sweep(study, name):
 
 
 def test_the_shipped_studies_are_there():
-    assert sorted(p.name for p in STUDIES.glob("*.yaml")) == ["kernels.yaml", "self_convergence.yaml", "stability.yaml",
-                                                              "tank_convergence.yaml", "wc_vs_ppe.yaml"]
+    assert sorted(p.name for p in STUDIES.glob("*.yaml")) == ["kernels.yaml", "obstacle_convergence.yaml", "self_convergence.yaml",
+                                                              "stability.yaml", "tank_convergence.yaml", "wc_vs_ppe.yaml"]
     assert not list((ROOT / "configs").glob("study_*.yaml")), "the old study files were replaced by configs/studies/"
 
 
@@ -233,3 +233,15 @@ def test_study_plot_select(tmp_path, capsys):
     assert "no case matches; values present: ppe, wc" in capsys.readouterr().err
     assert main(["study-plot", str(path), "--select", "sweep", "--out-dir", str(out)]) == 2
     assert "expected COORDINATE=VALUE" in capsys.readouterr().err
+
+
+def test_obstacle_convergence_refines_the_force_and_face_pressure_series():
+    st = load_study(STUDIES / "obstacle_convergence.yaml")
+    assert sorted(c.values["scene.spacing"] for c in st.cases) == pytest.approx([A / 80, A / 40, A / 20])
+    assert {c.raw["scene"]["name"] for c in st.cases} == {"geometry"}
+    ref = st.spec.refinement
+    assert ref.curves["obstacle_force_x"].variable == "obstacle_force"
+    assert ref.curves["obstacle_force_x"].select == {"dim": "x"}
+    assert ref.curves["face_pressure_low"].select == {"face_pressure_point": "0.1a"}
+    labels = {p["label"] for p in st.cases[0].raw["probes"] if "label" in p}
+    assert labels == {"obstacle", "face_pressure"}
