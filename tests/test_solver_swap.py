@@ -81,7 +81,7 @@ def test_every_shipped_config_swaps_solver(path, tmp_path):
     # the resolved config stays flat: the chosen solver's keys, no subsections
     assert resolved["pressure"]["solver"] == other
     assert not {"eos", "ppe"} & set(resolved["pressure"])
-    for key, value in (raw["pressure"].get(other) or {}).items():
+    for key, value in ((raw.get("pressure") or {}).get(other) or {}).items():
         assert resolved["pressure"][key] == value
 
 
