@@ -11,7 +11,7 @@ scene:
   name: geometry
   dim: 2
   spacing: 0.006              # H / 50 [m]
-  domain: {lo: [0.0, 0.0], hi: [1.61, 0.6]}
+  domain: {lo: [0.0, 0.0], hi: [1.61, 1.0]}   # walls 1 m high (the tank of the experiment: 0.6 m): the run-up jet and its spray stay inside
   tank: {walls: [x_min, x_max, z_min]}
   fluid:
     - box: {lo: [0.0, 0.0], hi: [0.6, 0.3]}   # 2H x H
