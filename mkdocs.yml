@@ -50,6 +50,7 @@ nav:
   - Architecture: architecture.md
   - Accuracy and stabilisation: accuracy.md
   - Validation: validation.md
+  - Impact pressure: impact_pressure.md
   - Projection MPS (PPE): ppe.md
   - Non-Newtonian fluids: rheology.md
   - Open boundaries: open_boundaries.md

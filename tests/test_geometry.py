@@ -127,6 +127,16 @@ def test_disc_and_cylinder():
     assert lo.tolist() == [-1, -1, -1] and hi.tolist() == [1, 1, 1]
 
 
+def test_outward_normals_against_hand_values(tmp_path):
+    np.testing.assert_allclose(Disc([10, 10], 6.0).outward_normal([[16.0, 10.0], [10.0, 5.0]]), [[1, 0], [0, -1]], atol=1e-6)
+    np.testing.assert_allclose(HalfSpace([0, 0, 0], [0, 0, 2.0]).outward_normal([[1.0, 2.0, -0.5]]), [[0, 0, 1]], atol=1e-6)
+    box = Box([0, 0, 0], [2, 4, 6])
+    np.testing.assert_allclose(box.outward_normal([[1.0, 2.0, 5.9], [0.1, 2.0, 3.0]]), [[0, 0, 1], [-1, 0, 0]], atol=1e-6)
+    np.testing.assert_allclose(box_mesh(tmp_path, [0, 0, 0], [2, 4, 6]).outward_normal([[1.0, 3.9, 3.0]]), [[0, 1, 0]], atol=1e-5)
+    square = Polygon([[0, 0], [4, 0], [4, 4], [0, 4]])
+    np.testing.assert_allclose(square.outward_normal([[2.0, 0.2], [3.8, 2.0]]), [[0, -1], [1, 0]], atol=1e-6)
+
+
 def test_half_space_and_its_clipped_bounds():
     h = HalfSpace([0, 1], [0, 2])  # z < 1
     assert h.signed_distance([[5, 0], [0, 3], [-7, 1]]) == pytest.approx([-1, 2, 0])
@@ -223,7 +233,7 @@ def build(solid, dim, domain=20, layers=3, fluid=None, walls=()):
                            [Region("scene.solids.s", solid, "s")], set(walls), 3.1)
 
 
-def check_build(geo, solid, dim, n_boundary, n_wall, n_fluid, layers=3):
+def check_build(geo, solid, dim, n_boundary, n_wall, n_fluid, layers=3, convex=True):
     nf = geo.n_fluid
     assert nf == n_fluid
     assert len(geo.kind) - nf == n_boundary and np.sum(geo.kind == WALL) == n_wall
@@ -235,6 +245,16 @@ def check_build(geo, solid, dim, n_boundary, n_wall, n_fluid, layers=3):
     assert np.array_equal(geo.kind[nf:] == WALL, layer == 0)
     ghosts = np.nonzero(geo.kind == GHOST)[0]
     assert np.all(geo.kind[geo.parent[ghosts]] == WALL) and np.all(geo.parent[geo.kind != GHOST] == -1)
+    # the solid's outward normal at each wall particle leads out of the solid through its nearest face
+    walls = geo.position[nf:][geo.kind[nf:] == WALL]
+    n = solid.outward_normal(walls)
+    length = np.linalg.norm(n, axis=1)
+    assert np.allclose(length[length > 0], 1.0) and (np.all(length > 0) if convex else np.mean(length > 0) > 0.9)
+    walls, n = walls[length > 0], n[length > 0]  # (CSG: zero where the gradient vanishes, on a medial axis)
+    d = -solid.signed_distance(walls)
+    assert np.all(solid.signed_distance(walls + 0.1 * n) > -d)  # phi grows along n
+    if convex:  # (concave corners of CSG shapes: a step along one face's normal may enter another part)
+        assert np.all(solid.signed_distance(walls + (math.sqrt(dim) * (d + 0.25))[:, None] * n) > 0)  # (a corner: diagonal)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -275,7 +295,7 @@ def test_half_space_bed_particles(dim):
 def test_csg_particles(dim):
     ring = Difference([Box([3.0] * dim, [17.0] * dim), Box([8.0] * dim, [12.0] * dim)])  # walls 5 thick
     check_build(build(ring, dim), ring, dim, 14 ** dim - 4 ** dim, 14 ** dim - 12 ** dim + 6 ** dim - 4 ** dim,
-                20 ** dim - 14 ** dim + 4 ** dim)
+                20 ** dim - 14 ** dim + 4 ** dim, convex=False)
     arms = [Box([0.0] * dim, [20.0] * dim)] + [Box([7.0 if j != k else 2.0 for j in range(dim)],
                                                    [13.0 if j != k else 18.0 for j in range(dim)]) for k in range(dim)]
     cross = Intersection([arms[0], Union(arms[1:])])
@@ -283,7 +303,7 @@ def test_csg_particles(dim):
     depth = np.max([-a.signed_distance(pts) for a in arms[1:]], axis=0)
     inside = depth > 0
     check_build(build(cross, dim), cross, dim, int(np.sum(inside & (depth < 3))), int(np.sum(inside & (depth < 1))),
-                20 ** dim - int(inside.sum()))
+                20 ** dim - int(inside.sum()), convex=False)
 
 
 def test_velocity_of_each_region_and_overlap_goes_to_the_first():

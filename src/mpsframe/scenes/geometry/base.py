@@ -19,6 +19,7 @@ class Shape:
 
     ``signed_distance(points, cap=None)`` gives phi [m] at an (n, dim) array of points,
     negative inside; with ``cap`` the values beyond +-cap come back as +-cap.
+    ``outward_normal(points)`` is the unit outward normal grad(phi) / |grad(phi)|.
     ``contains(points)`` is phi < 0 unless a shape has a cheaper test of its own
     (a mesh: ray parity; CSG: its operands' tests), which agrees with phi < 0 off the
     surface. ``bounds(lo, hi)`` is a box holding the part of the shape inside [lo, hi].
@@ -35,6 +36,23 @@ class Shape:
 
     def contains(self, points) -> np.ndarray:
         return self.signed_distance(points) < 0.0
+
+    def outward_normal(self, points, step: float = 1e-6) -> np.ndarray:
+        """Unit outward normals n = grad(phi) / |grad(phi)| at an (n, dim) array of points.
+
+        The gradient of the signed distance by central differences of ``step`` [m]
+        along each axis; it points out of the shape (into the fluid beside a solid),
+        and at a wall particle inside a solid it points to the nearest face. Where the
+        gradient vanishes (the medial axis of a box, say) the row is zero.
+        """
+        p = _points(points, self.dim)
+        grad = np.empty_like(p)
+        for k in range(self.dim):
+            e = np.zeros(self.dim)
+            e[k] = step
+            grad[:, k] = (self.signed_distance(p + e) - self.signed_distance(p - e)) / (2.0 * step)
+        norm = np.linalg.norm(grad, axis=1)
+        return np.where(norm[:, None] > 1e-9, grad / np.where(norm > 1e-9, norm, 1.0)[:, None], 0.0)
 
     def own_bounds(self):
         """(lo, hi) of the whole shape (+-inf where unbounded)."""
