@@ -376,6 +376,13 @@ def h_log_law(ctx, cmd):
     return _capture(main, args)
 
 
+def h_impact_report(ctx, cmd):
+    """``python -m mpsframe.analysis.impact_report`` on the tiny runs (no impact yet: empty cells)."""
+    from mpsframe.analysis.impact_report import main
+
+    return _capture(main, list(cmd.argv[3:]))
+
+
 def h_script_help(ctx, cmd):
     """A script (benchmarks/, docs/make_validation.py) is not run: its ``--help`` must work and
     list every option the documented command uses."""
@@ -440,6 +447,7 @@ HANDLERS = [
                                                    "plugins", "schema", "compare")],
     (("python", "-m", "mpsframe.analysis.open_channel"), h_open_channel),
     (("python", "-m", "mpsframe.analysis.log_law"), h_log_law),
+    (("python", "-m", "mpsframe.analysis.impact_report"), h_impact_report),
     (("python", "-m", "pytest"), h_pytest),
     (("pytest",), h_pytest),
     (("python", "benchmarks/"), h_script_help),
