@@ -6,7 +6,7 @@
 # Pressure sensors P1-P4 on the box face toward the reservoir (x = 0.8245) at z = 0.021-0.141,
 # P5-P8 on its top, all at y = 0.471 (0.176 from the box's side edge); water heights on the centre
 # line, named as the record's columns (H4 the reservoir probe, H1 nearest the door, H2 the middle
-# one, H3 behind the box). WC-MPS, numerical settings of configs/dam_break_wc.yaml but an artificial viscosity of 0.02.
+# one, H3 behind the box). WC-MPS, numerical settings of configs/dam_break_wc.yaml.
 # 20 particles over the depth (spacing 0.55/20). The benchmark document's resolution, 30 over the depth:
 #   mpsframe run configs/spheric_test2.yaml --set scene.spacing=0.018333333 --set output.path=spheric_test2_30.nc
 # Table (H2, H4 RMS error; P1, P3 impact, peak, mean over 0.5-2 s) and charts against the record:
@@ -38,7 +38,7 @@ pressure:
     sound_speed_factor: 10.0  # c0 = 10 x the scene's velocity scale
 stabilisation:
   gradient: difference        # p_j - p_hat_i (Koshizuka et al. 1998)
-  artificial_viscosity: 0.02  # Monaghan alpha, MPS form: 0.1 (the dam break's) delays the impact (docs/impact_pressure.md)
+  artificial_viscosity: 0.1   # Monaghan alpha, MPS form (0.02 over-compresses at a side wall at t = 0.59 s: docs/impact_pressure.md)
 time:
   end: 2.0
   courant: 0.2
