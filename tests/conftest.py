@@ -36,3 +36,17 @@ def run(overrides, tmp_path, name="out.nc", config=None):
     path = tmp_path / name
     res = Simulation(cfg).run(path=path, progress=False)
     return res, load_output(path)
+
+
+def assert_one_line_exit_2(capsys, argv, *must):
+    """Run the CLI with ``argv``: exit 2 and one stderr line without a traceback or pydantic's
+    prefix, containing each of ``must``; returns the line."""
+    from mpsframe.cli import main
+
+    rc = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert rc == 2, err
+    assert err.count("\n") == 0 and "Traceback" not in err and "Value error" not in err, err
+    for word in must:
+        assert word in err, err
+    return err

@@ -5,18 +5,13 @@ path, a water column that does not fit, a spacing that does not divide the lengt
 import pytest
 
 from mpsframe.cli import main
+from tests.conftest import assert_one_line_exit_2
 
 HERE = "configs/dam_break_wc.yaml"
 
 
 def one_line(capsys, argv, *must):
-    rc = main(argv)
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert err.count("\n") == 0 and "Traceback" not in err and "Value error" not in err, err
-    for word in must:
-        assert word in err, err
-    return err
+    return assert_one_line_exit_2(capsys, argv, *must)
 
 
 def test_binary_file_as_config(tmp_path, capsys):

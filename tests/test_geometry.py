@@ -19,6 +19,7 @@ from mpsframe.scenes.geometry.mesh import TriangleMesh, read_triangles, watertig
 from mpsframe.scenes.geometry.shapes import (Box, Cylinder, Difference, Disc, HalfSpace, Intersection, Polygon,
                                              TankSlab, Union)
 from mpsframe.state import FLUID, GHOST, WALL
+from tests.conftest import assert_one_line_exit_2
 
 A = 0.05715  # Martin & Moyce column width [m]
 SPHERIC_BOX = ([0.6635, 0.295, 0.0], [0.8245, 0.698, 0.161])
@@ -84,14 +85,7 @@ def assert_same_particles(a, b):
     assert np.array_equal(par_a, par_b)
 
 
-def one_line_exit_2(capsys, argv, *words):
-    rc = main(argv)
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert err.count("\n") == 0 and "Traceback" not in err and "Value error" not in err, err
-    for w in words:
-        assert w in err, err
-    return err
+one_line_exit_2 = assert_one_line_exit_2
 
 
 # ---------------------------------------------------------------------------- shapes

@@ -23,6 +23,7 @@ from mpsframe.io.reader import load_output
 from mpsframe.scenes.layout import fluid_block, tank_walls
 from mpsframe.simulation import Simulation
 from mpsframe.state import FLUID, GHOST, STORAGE, WALL, ParticleState
+from tests.conftest import assert_one_line_exit_2
 
 ROOT = Path(__file__).resolve().parents[1]
 L0 = 0.05715 / 10
@@ -235,13 +236,7 @@ def one_line(capsys, tmp_path, raw, *must):
     raw["output"]["path"] = str(tmp_path / "out.nc")
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(yaml.safe_dump(raw))
-    rc = main(["run", str(cfg), "--explain", "-q"])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert err.count("\n") == 0 and "Traceback" not in err and "Value error" not in err, err
-    for word in must:
-        assert word in err, err
-    return err
+    return assert_one_line_exit_2(capsys, ["run", str(cfg), "--explain", "-q"], *must)
 
 
 def lattice_csv(path, spacing=0.01, extra=""):
