@@ -11,7 +11,6 @@ from pydantic import Field
 from mpsframe.errors import ConfigError
 from mpsframe.operators.generate import load_loops
 from mpsframe.probes.sensors import LOOPS, PointSensor, PointSensorParams
-from mpsframe.variables import series
 
 
 class PressureSensorParams(PointSensorParams):
@@ -136,9 +135,8 @@ class PressureSensor(PointSensor):
         return out
 
     def series_variables(self, sim):
-        return [series(self.label, "Pa", "pressure at the sensing points (Shepard kernel mean of the fluid pressure)",
-                       self.time_dim, dims=(self.point_dim,), sizes={self.point_dim: len(self.points)},
-                       coords=self.point_coords(self.points))]
+        return self.point_series("Pa", "pressure at the sensing points (Shepard kernel mean of the fluid pressure)",
+                                 self.points)
 
     def measure(self, sim) -> dict:
         st = sim.state

@@ -22,6 +22,7 @@ from mpsframe.components import Params, Probe
 from mpsframe.errors import ConfigError
 from mpsframe.series import SeriesRecorder
 from mpsframe.stages import StageFunction
+from mpsframe.variables import series
 
 #: the loops of the sensors (kernel sums at points, pair forces on a body)
 LOOPS = Path(__file__).with_name("sensor_loops.py")
@@ -149,6 +150,11 @@ class PointSensor(Sensor):
         return {self.point_dim: (np.array(self.point_names, dtype=object), {"long_name": "name of the sensing point"}),
                 f"{self.label}_position": ((self.point_dim, "dim"), np.asarray(positions, float),
                                            {"units": "m", "long_name": f"position of the points of {self.label}"})}
+
+    def point_series(self, units: str, long_name: str, positions) -> list:
+        """The one series of a point sensor: ``{label}`` over (``{label}_time``, ``{label}_point``)."""
+        return [series(self.label, units, long_name, self.time_dim, dims=(self.point_dim,),
+                       sizes={self.point_dim: len(self.points)}, coords=self.point_coords(positions))]
 
 
 __all__ = ["Sensor", "PointSensor", "SensorParams", "PointSensorParams", "check_labels", "config_key", "LOOPS"]

@@ -11,7 +11,6 @@ from pydantic import Field
 from mpsframe.errors import ConfigError
 from mpsframe.operators.generate import load_loops
 from mpsframe.probes.sensors import LOOPS, PointSensor, PointSensorParams
-from mpsframe.variables import series
 
 
 class WaveGaugeParams(PointSensorParams):
@@ -90,9 +89,7 @@ class WaveGauge(PointSensor):
         self.threshold = pr.wet_fraction * sim.n0
 
     def series_variables(self, sim):
-        return [series(self.label, "m", "free-surface height (wetted length of the gauge above its bottom)",
-                       self.time_dim, dims=(self.point_dim,), sizes={self.point_dim: len(self.points)},
-                       coords=self.point_coords(self.foot))]
+        return self.point_series("m", "free-surface height (wetted length of the gauge above its bottom)", self.foot)
 
     def measure(self, sim) -> dict:
         st = sim.state
