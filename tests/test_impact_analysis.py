@@ -222,14 +222,14 @@ def test_lobovsky_table_names_a_missing_sensor():
         impact.lobovsky_table([ds], label="other")
 
 
-def _spheric_dataset(exp, dt_shift=0.0):
+def _spheric_dataset(exp, dt_shift=0.0, t_end=2.0):
     import xarray as xr
 
-    t = np.arange(0.0, 2.0, 0.001)
+    t = np.linspace(0.0, t_end, int(round(t_end / 0.001)) + 1)
     p = {n: (t, impact.value_at(*impact.ordered(*exp[n]), np.clip(t - dt_shift, 0.0001, None))) for n in ("P1", "P3")}
     h = {n: (t, impact.value_at(*impact.ordered(*exp[n]), np.clip(t, 0.0001, None)) + 0.01) for n in ("H2", "H4")}
-    a = _dataset(p, label="box_pressure", t_end=2.0)
-    b = _dataset(h, label="height", t_end=2.0)
+    a = _dataset(p, label="box_pressure", t_end=t_end)
+    b = _dataset(h, label="height", t_end=t_end)
     return xr.merge([a, b], compat="override", combine_attrs="override")
 
 
@@ -245,6 +245,20 @@ def test_spheric_table():
     assert rows["P1 time of the first peak"]["error"] == pytest.approx(0.01, abs=1e-3)
     assert abs(rows["P3 time mean over 0.5-2 s"]["error"]) < 0.01
     assert rows["wall time per simulated second"]["simulation"] == pytest.approx(6.0)
+
+
+def test_spheric_table_of_a_shorter_run_compares_over_its_span():
+    exp = impact.spheric_experiment_series()
+    ds = _spheric_dataset(exp, t_end=1.5)
+    rows = {r["quantity"]: r for r in impact.spheric_table(ds, experiment=exp)}
+    r = rows["P3 time mean over 0.5-1.5 s"]  # the record cut where the run ends, not its 0.5-2 s mean
+    assert r["experiment"] == pytest.approx(impact.time_mean(*exp["P3"], 0.5, 1.5), rel=1e-3)
+    assert r["experiment"] != pytest.approx(impact.time_mean(*exp["P3"], 0.5, 2.0), rel=1e-3)
+    assert abs(r["error"]) < 0.01
+    assert any(q.startswith("H2 water height, RMS error over 0-1.5 s") for q in rows)
+    # a common end for several runs (the report's): the longer run is cut too
+    rows = {r["quantity"]: r for r in impact.spheric_table(_spheric_dataset(exp), experiment=exp, t_end=1.5)}
+    assert "P1 time mean over 0.5-1.5 s" in rows
 
 
 # ---------------------------------------------------------------------------

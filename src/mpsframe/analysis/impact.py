@@ -417,7 +417,16 @@ def spheric_experiment_series():
     return out
 
 
-def spheric_table(dataset, pressure_label="box_pressure", height_label="height", experiment=None):
+def spheric_run_end(dataset, pressure_label="box_pressure", height_label="height"):
+    """The last time [s] at which a run has both its box pressures and its water heights."""
+    ends = []
+    for label, name in ((pressure_label, "P1"), (height_label, "H2")):
+        t, _ = sensor_series(dataset, label, name)
+        ends.append(float(np.nanmax(t)))
+    return min(ends)
+
+
+def spheric_table(dataset, pressure_label="box_pressure", height_label="height", experiment=None, t_end=None):
     """The SPHERIC test-2 comparison of one run: rows (quantity, unit, simulation, experiment, error).
 
     - H2, H4: RMS of the simulated minus the measured water height at the
@@ -428,6 +437,10 @@ def spheric_table(dataset, pressure_label="box_pressure", height_label="height",
       0.5-2 s and its relative error;
     - the wall time per simulated second.
 
+    A run that ends before 2 s is compared over the span it covers: the water
+    heights up to its end and both pressure means over 0.5 s to its end (the
+    record cut at the same time), each quantity naming its interval.
+
     Parameters
     ----------
     dataset : xarray.Dataset
@@ -435,6 +448,9 @@ def spheric_table(dataset, pressure_label="box_pressure", height_label="height",
         of ``height_label``.
     experiment : dict, optional
         :func:`spheric_experiment_series` (read once for several runs).
+    t_end : float, optional
+        Compare up to this time [s] (several runs over a common span); default
+        the run's own end.
 
     Returns
     -------
@@ -443,15 +459,16 @@ def spheric_table(dataset, pressure_label="box_pressure", height_label="height",
         and ``error_kind`` ("rms", "difference" or "relative").
     """
     exp = spheric_experiment_series() if experiment is None else experiment
+    end = spheric_run_end(dataset, pressure_label, height_label) if t_end is None else float(t_end)
     rows = []
     for name in ("H2", "H4"):
         t, h = sensor_series(dataset, height_label, name)
         te, he = exp[name]
-        t0, t1 = np.nanmin(t), np.nanmax(t)
+        t0, t1 = np.nanmin(t), min(np.nanmax(t), end)
         err = series_rms_error(t, h, te, he, t0, t1)
         rows.append(dict(quantity=f"{name} water height, RMS error over {t0:.3g}-{t1:.3g} s", unit="m",
                          simulation=math.nan, experiment=math.nan, error=err, error_kind="rms"))
-    m0, m1 = SPHERIC_MEAN_WINDOW
+    m0, m1 = SPHERIC_MEAN_WINDOW[0], min(SPHERIC_MEAN_WINDOW[1], end)
     for name in ("P1", "P3"):
         t, p = sensor_series(dataset, pressure_label, name)
         te, pe = exp[name]

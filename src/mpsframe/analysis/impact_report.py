@@ -230,7 +230,11 @@ def main(argv=None) -> int:
             figs = lobovsky_figures(runs, args.label, args.H)
         else:
             exp = impact.spheric_experiment_series()
-            tables = {lab: impact.spheric_table(ds, args.pressure_label, args.height_label, exp) for lab, ds in runs}
+            # one span for every run, so that each row compares the runs over the same interval
+            end = min((impact.spheric_run_end(ds, args.pressure_label, args.height_label) for _, ds in runs),
+                      default=None)
+            tables = {lab: impact.spheric_table(ds, args.pressure_label, args.height_label, exp, t_end=end)
+                      for lab, ds in runs}
             text = (spheric_markdown(tables) + "\n" if tables else "") + spheric_experiment_markdown(exp)
             figs = spheric_figures(runs, (args.pressure_label, args.top_label, args.height_label), exp)
     except KeyError as exc:
