@@ -58,6 +58,21 @@ def test_time_end_zero_writes_initial_frame_with_contract(tmp_path, capsys):
         assert a in ds.attrs
 
 
+def test_run_line_counts_fluid_particles_apart(tmp_path, capsys):
+    """The closing line gives all particles and the fluid among them, and both rates."""
+    import re
+
+    out = tmp_path / "r.nc"
+    assert main(["run", "--set", "time.max_steps=5", "--out", str(out), "-q"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    m = re.search(r"(\d+) particles \((\d+) fluid\).* ([0-9.e+]+) particle-steps/s \(([0-9.e+]+) fluid\)", line)
+    assert m, line
+    total, fluid, rate, fluid_rate = int(m[1]), int(m[2]), float(m[3]), float(m[4])
+    kind = load_output(out).kind.values[0]
+    assert total == kind.size and fluid == int((kind == 0).sum()) and 0 < fluid < total
+    assert fluid_rate == pytest.approx(rate * fluid / total, rel=0.01)
+
+
 def test_only_requested_variables_written(tmp_path):
     out = tmp_path / "v.nc"
     assert main(["run", "--set", "time.end=0", "--set", "output.variables=[position, kind]", "--out", str(out), "-q"]) == 0

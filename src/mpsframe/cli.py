@@ -75,9 +75,9 @@ def _cmd_run(args) -> int:
     except OSError as exc:  # the file system refused the output file
         print(f"mpsframe: cannot write the output file {cfg.output.path!r}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_CONFIG
-    line = (f"{res.status}: {res.particles} particles, {res.steps} steps to t = {res.time:.6g} s, "
-            f"wall {res.wall_time_s:.2f} s (setup {res.setup_time_s:.2f} s), "
-            f"{res.particle_steps_per_s:.3g} particle-steps/s -> {res.path}")
+    line = (f"{res.status}: {res.particles} particles ({res.fluid_particles} fluid), {res.steps} steps to "
+            f"t = {res.time:.6g} s, wall {res.wall_time_s:.2f} s (setup {res.setup_time_s:.2f} s), "
+            f"{res.particle_steps_per_s:.3g} particle-steps/s ({res.fluid_particle_steps_per_s:.3g} fluid) -> {res.path}")
     if res.stopped_by == "time.max_steps":
         line += (f"; stopped by {res.stopped_by} = {cfg.time.max_steps} before time.end = {cfg.time.end:g} s, last frame "
                  f"at t = {res.last_frame_time:.6g} s; to go on: {_continue_command(res.path)} --set time.max_steps=null")

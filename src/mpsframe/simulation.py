@@ -57,6 +57,7 @@ class RunResult:
     last_frame_time : simulated time of the last frame written [s]
     stopped_by : what ended the run before ``time.end``: "time.max_steps", or the reason given to
         :meth:`Simulation.request_stop` (e.g. a callback of :func:`mpsframe.run`); else None
+    fluid_particles : fluid particles among the active ones at the end (walls and ghost layers are the rest)
     """
 
     status: str
@@ -70,11 +71,21 @@ class RunResult:
     last_frame_time: float | None = None
     stopped_by: str | None = None
     _dataset: object = field(default=None, repr=False, compare=False)
+    fluid_particles: int | None = None
+
+    def _rate(self, count) -> float:
+        run = self.wall_time_s - self.setup_time_s
+        return count * max(self.steps - self.first_step - 1, 0) / run if run > 0 else float("nan")
 
     @property
     def particle_steps_per_s(self) -> float:
-        run = self.wall_time_s - self.setup_time_s
-        return self.particles * max(self.steps - self.first_step - 1, 0) / run if run > 0 else float("nan")
+        """All active particles (fluid, walls, ghosts) times the steps after the first, per wall second [1/s]."""
+        return self._rate(self.particles)
+
+    @property
+    def fluid_particle_steps_per_s(self) -> float:
+        """Fluid particles times the steps after the first, per wall second [1/s] (NaN if not counted)."""
+        return self._rate(self.fluid_particles) if self.fluid_particles is not None else float("nan")
 
     @property
     def dataset(self):
@@ -498,7 +509,7 @@ class Simulation:
             hook.mpsframe_run_end(simulation=self, status=status)
         result = RunResult(status, self.steps, self.time, wall, setup_time, int(self.active_idx.size),
                            None if path is None else str(path), restart.steps if restart is not None else 0,
-                           last_frame_time, stopped_by, dataset)
+                           last_frame_time, stopped_by, dataset, int(self.fluid_idx.size))
         if failure is not None:
             failure.result = result
             raise failure
