@@ -1,12 +1,13 @@
 """PPE pressure solvers side by side on the Martin & Moyce dam break, one thread.
 
-Jacobi CG, AMG rebuilt every step (``amg``) and the reused AMG hierarchy
+Jacobi CG (scipy, ``jacobi``; numba, ``jacobi_numba``), incomplete-Cholesky CG
+(``ic``, numba), AMG rebuilt every step (``amg``) and the reused AMG hierarchy
 (``amg_reuse``), all at the shipped tolerance, plus the WC-MPS run of the same scene
 for the cost ratio per simulated second. Each run is a fresh process; the candidates
 run alternately, ``--repeat`` rounds.
 
     python benchmarks/bench_ppe_solvers.py [--across 40] [--t-end 0.1673] [--repeat 1]
-        [--cases jacobi amg amg_reuse wc]
+        [--cases jacobi jacobi_numba ic amg amg_reuse wc]
 
 Columns: case, particles, steps, PPE solves, CG iterations per solve (mean, max),
 preconditioner builds, set-up s, solve s (CG without set-up), PPE s (assembly +
@@ -99,8 +100,10 @@ def main(argv=None):
             if case == "wc":
                 r = run_case_script(CASE, scene, ROOT / "configs" / "dam_break_wc.yaml", 1)
             else:
-                r = run_case_script(CASE, dict(scene, **{"pressure.preconditioner": case}),
-                                    ROOT / "configs" / "dam_break_ppe.yaml", 1)
+                over = dict(scene, **{"pressure.preconditioner": case.removesuffix("_numba")})
+                if case.endswith("_numba"):
+                    over["pressure.cg_backend"] = "numba"
+                r = run_case_script(CASE, over, ROOT / "configs" / "dam_break_ppe.yaml", 1)
             rows.append(row(case, r))
             print(" | ".join(rows[-1]), flush=True)
     if args.markdown:

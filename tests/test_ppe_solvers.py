@@ -103,6 +103,7 @@ def test_amg_reuse_same_pressure_as_jacobi_dam_break(tmp_path):
     (["pressure.preconditioner=amg_reuse", "pressure.cg_backend=numba"], "cg_backend"),
     (["pressure.amg_rebuild_ratio=0.9"], "amg_rebuild_ratio"),
     (["pressure.preconditioner=ilu"], "preconditioner"),
+    (["pressure.preconditioner=ic", "pressure.ic_omega=1.5"], "ic_omega"),
 ])
 def test_solver_config_errors_exit_2_one_line(tmp_path, capsys, over, word):
     from mpsframe.cli import main

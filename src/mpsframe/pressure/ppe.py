@@ -78,14 +78,17 @@ class PPEParams(Params):
         0.03, gt=0,
         description="default time.dt_max = min(l0/U, gravity_dt sqrt(l0/g)): the number-density source leaves a residual compression ~ g dt^2/(gamma l0) near walls, which destabilises the rest state above about 0.05 (Koshizuka-lab sample: 0.02); an explicit time.dt_max overrides it")
     clip_negative: bool = Field(True, description="set negative solved pressures to 0 (Koshizuka et al. 1998); with surface_depth > 0, pressures below the surface pressure to it")
-    preconditioner: Literal["jacobi", "none", "amg", "amg_reuse"] = Field(
-        "jacobi", description="CG preconditioner: jacobi (inverse diagonal), none, amg (pyamg smoothed aggregation, V-cycle, built every step; needs the optional pyamg), or amg_reuse (the same hierarchy kept across steps, rebuilt when the iterations rise past amg_rebuild_ratio times those after the last build or the pressure targets change; the system keeps one row per target, free-surface rows as identity rows)")
+    preconditioner: Literal["jacobi", "none", "ic", "amg", "amg_reuse"] = Field(
+        "jacobi", description="CG preconditioner: jacobi (inverse diagonal), none, ic (incomplete Cholesky with the matrix's sparsity, relaxed by ic_omega, built every step in numba: ICCG), amg (pyamg smoothed aggregation, V-cycle, built every step; needs the optional pyamg), or amg_reuse (the same hierarchy kept across steps, rebuilt when the iterations rise past amg_rebuild_ratio times those after the last build or the pressure targets change; the system keeps one row per target, free-surface rows as identity rows)")
+    ic_omega: float = Field(
+        0.97, ge=0.0, le=1.0,
+        description="ic: share of the dropped fill added to the pivots (0: IC(0), Meijerink & van der Vorst 1977; 1: modified IC, Gustafsson 1978)")
     amg_rebuild_ratio: float = Field(
         1.5, gt=1.0,
         description="amg_reuse: rebuild the hierarchy when a solve takes more than this times the iterations of the first solve after the last build")
     cg_backend: Literal["scipy", "numba"] = Field(
         "scipy",
-        description="CG implementation: scipy.sparse.linalg.cg, or the same preconditioned CG compiled with numba (no Python call per iteration; jacobi or none only)")
+        description="CG implementation: scipy.sparse.linalg.cg, or the same preconditioned CG compiled with numba (no Python call per iteration; jacobi or none only); ic always runs its own numba CG")
     tolerance: float = Field(1e-8, gt=0, lt=1, description="CG stops when ||b - A p|| <= tolerance ||b||")
     maxiter: int = Field(5000, ge=1, description="CG iteration cap; reaching it is a numerical failure (exit 3)")
     initial_guess: Literal["previous", "zero"] = Field("previous", description="CG initial guess: the previous step's pressure, or zero")
@@ -200,8 +203,8 @@ class PPESolver(PressureSolver):
         "ppe_floating": ((), "i4", {"units": "1", "long_name": "rows of the last solve in clusters with no Dirichlet particle (diagonal doubled)"}),
         "ppe_time_s": ((), "f8", {"units": "s", "long_name": "wall time of PPE assembly and solve since the previous frame"}),
         "ppe_solve_s": ((), "f8", {"units": "s", "long_name": "wall time of the CG solves since the previous frame (part of ppe_time_s)"}),
-        "ppe_setup_s": ((), "f8", {"units": "s", "long_name": "wall time of preconditioner set-up (AMG hierarchy builds) since the previous frame (part of ppe_solve_s)"}),
-        "ppe_preconditioner_builds": ((), "i4", {"units": "1", "long_name": "AMG hierarchy builds since the previous frame"}),
+        "ppe_setup_s": ((), "f8", {"units": "s", "long_name": "wall time of preconditioner set-up (AMG hierarchy builds, incomplete-Cholesky factorisations) since the previous frame (part of ppe_solve_s)"}),
+        "ppe_preconditioner_builds": ((), "i4", {"units": "1", "long_name": "preconditioner builds (AMG hierarchies, incomplete-Cholesky factors) since the previous frame"}),
     }
 
     def __init__(self, params, config):
@@ -212,7 +215,8 @@ class PPESolver(PressureSolver):
         if pc in ("amg", "amg_reuse") and import_pyamg() is None:
             raise ConfigError(f'pressure.preconditioner: given "{pc}"; it needs the optional package pyamg, which is not installed (pip install pyamg)')
         #: the CG solver (mpsframe.pressure.cg), kept for the run: it may keep a preconditioner across steps
-        self.linear_solver = make_solver(pc, params.cg_backend, params.tolerance, params.maxiter, params.amg_rebuild_ratio)
+        self.linear_solver = make_solver(pc, params.cg_backend, params.tolerance, params.maxiter, params.amg_rebuild_ratio,
+                                         params.ic_omega)
 
     # ------------------------------------------------------------------ set-up
     def default_dt_max(self, sim) -> float:
