@@ -1,8 +1,6 @@
 """Incomplete-Cholesky CG (pressure.preconditioner: ic): the factor against exact
 cases, the symmetry and definiteness of the preconditioner, its iteration counts
-against Jacobi, its fallbacks, and the same dam-break pressure as Jacobi CG."""
-
-from pathlib import Path
+against Jacobi, its fallbacks, and the factor kept across steps (ic_reuse)."""
 
 import numpy as np
 import pytest
@@ -11,11 +9,7 @@ import scipy.sparse as sp
 from mpsframe.pressure.cg import NumbaCG
 from mpsframe.pressure.incomplete_cholesky import (IncompleteCholeskyCG, apply_factor, diagonal_positions,
                                                    incomplete_factor)
-from tests.conftest import run
 from tests.test_ppe_solvers import laplacian
-
-ROOT = Path(__file__).resolve().parents[1]
-PPE_CFG = ROOT / "configs" / "dam_break_ppe.yaml"
 
 
 def _factor(A, omega):
@@ -136,17 +130,34 @@ def test_a_non_positive_pivot_falls_back():
     assert s.fallbacks >= 1 and s.builds == 1
 
 
-def test_ic_same_pressure_as_jacobi_dam_break(tmp_path):
-    runs = {}
-    for pc in ("jacobi", "ic"):
-        res, ds = run({"time.end": 0.02, "output.every": 0.01, "pressure.preconditioner": pc,
-                       "pressure.tolerance": 1e-10}, tmp_path, name=f"{pc}.nc", config=PPE_CFG)
-        assert res.status == "completed"
-        runs[pc] = ds
-    pj, pi = runs["jacobi"].pressure.values[-1], runs["ic"].pressure.values[-1]
-    np.testing.assert_allclose(pi, pj, rtol=1e-6, atol=1e-6 * pj.max())
-    r = runs["ic"]
-    assert np.nanmax(r.cg_residual_max.values) <= 1e-10
-    assert r.cg_iterations_mean.values[-1] < runs["jacobi"].cg_iterations_mean.values[-1] / 3
-    assert int(r.ppe_preconditioner_builds.values[1:].sum()) >= 1 and float(np.nansum(r.ppe_setup_s.values)) > 0.0
-    assert runs["ic"].attrs.get("status") == "completed"
+def test_reused_factor_is_kept_and_rebuilt_by_the_rule():
+    from mpsframe.pressure.incomplete_cholesky import ReusedIncompleteCholeskyCG
+
+    n = 20
+    A = laplacian(n, 1e-3)
+    A.eliminate_zeros()
+    b = np.ones(n * n)
+    key = np.arange(n * n)
+    s = ReusedIncompleteCholeskyCG(1e-10, 1000, rebuild_ratio=1.5)
+    assert s.fixed_size  # the system keeps one row per pressure target
+    _, its0, res, info = s.solve(A, b, A.diagonal(), None, key)
+    assert info == 0 and res <= 1e-10 and s.builds == 1
+    # a slightly different matrix, same rows: the factor is kept, the tolerance still reached on it
+    A2 = laplacian(n, 3e-3)
+    A2.eliminate_zeros()
+    x, its1, res, info = s.solve(A2, b, A2.diagonal(), None, key)
+    assert info == 0 and res <= 1e-10 and s.builds == 1
+    xj, _, _, _ = NumbaCG(1e-12, 5000).solve(A2, b, A2.diagonal(), None, key)
+    np.testing.assert_allclose(x, xj, rtol=1e-7, atol=1e-8 * abs(xj).max())
+    # other rows: refactored
+    s.solve(A2, b, A2.diagonal(), None, key[::-1].copy())
+    assert s.builds == 2
+    # a matrix the old factor fits badly: the count rises past 1.5x, so the next solve refactors
+    one_d = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
+    bad = (A2 + 300.0 * sp.kron(sp.identity(n), one_d)).tocsr()
+    bad.eliminate_zeros()
+    _, its_bad, _, info = s.solve(bad, b, bad.diagonal(), None, key[::-1].copy())
+    assert info == 0 and s.builds == 2 and its_bad > 1.5 * s._base
+    _, its_new, _, info = s.solve(bad, b, bad.diagonal(), None, key[::-1].copy())
+    assert info == 0 and s.builds == 3 and its_new < its_bad
+

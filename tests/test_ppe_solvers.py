@@ -1,5 +1,5 @@
-"""PPE linear solvers: the reused AMG hierarchy (pressure.preconditioner: amg_reuse)
-against Jacobi CG, its rebuild rule, the fixed-size system, and its config errors."""
+"""PPE linear solvers: every preconditioner against Jacobi CG on a dam break, the reused AMG
+hierarchy's rebuild rule, the fixed-size system, and the solvers' config errors."""
 
 from pathlib import Path
 
@@ -79,24 +79,33 @@ def test_reuse_same_answer_as_jacobi_on_a_matrix_it_was_not_built_for():
     np.testing.assert_allclose(x, xj, rtol=1e-7, atol=1e-9 * np.abs(xj).max())
 
 
-def test_amg_reuse_same_pressure_as_jacobi_dam_break(tmp_path):
-    pytest.importorskip("pyamg")
-    runs = {}
-    for pc in ("jacobi", "amg_reuse"):
-        res, ds = run({"time.end": 0.02, "output.every": 0.01, "pressure.preconditioner": pc,
-                       "pressure.tolerance": 1e-10}, tmp_path, name=f"{pc}.nc", config=PPE_CFG)
-        assert res.status == "completed"
-        runs[pc] = ds
-    pj, pa = runs["jacobi"].pressure.values[-1], runs["amg_reuse"].pressure.values[-1]
-    np.testing.assert_allclose(pa, pj, rtol=1e-6, atol=1e-6 * pj.max())
-    r = runs["amg_reuse"]
+@pytest.fixture(scope="module")
+def jacobi_dam_break(tmp_path_factory):
+    res, ds = run({"time.end": 0.02, "output.every": 0.01, "pressure.preconditioner": "jacobi",
+                   "pressure.tolerance": 1e-10}, tmp_path_factory.mktemp("jacobi"), name="jacobi.nc", config=PPE_CFG)
+    assert res.status == "completed"
+    return ds
+
+
+@pytest.mark.parametrize("pc, reused", [("ic", False), ("ic_reuse", True), ("amg_reuse", True)])
+def test_preconditioned_pressure_equals_jacobi_dam_break(tmp_path, jacobi_dam_break, pc, reused):
+    """The same pressure as Jacobi CG to the tolerance, in a third of its iterations or fewer;
+    a reusing preconditioner is built at least once and fewer times than there are solves."""
+    if pc.startswith("amg"):
+        pytest.importorskip("pyamg")
+    res, r = run({"time.end": 0.02, "output.every": 0.01, "pressure.preconditioner": pc,
+                  "pressure.tolerance": 1e-10}, tmp_path, name=f"{pc}.nc", config=PPE_CFG)
+    assert res.status == "completed" and r.attrs.get("status") == "completed"
+    pj, pp = jacobi_dam_break.pressure.values[-1], r.pressure.values[-1]
+    np.testing.assert_allclose(pp, pj, rtol=1e-6, atol=1e-6 * pj.max())
     assert np.nanmax(r.cg_residual_max.values) <= 1e-10
-    assert r.cg_iterations_mean.values[-1] < runs["jacobi"].cg_iterations_mean.values[-1] / 3
-    # fewer hierarchy builds than solves (the point of the reuse), at least one
-    builds = int(r.ppe_preconditioner_builds.values.sum())
-    assert 1 <= builds < int(r.step.values[-1])
-    assert float(np.nansum(r.ppe_setup_s.values)) > 0.0
-    assert int(runs["jacobi"].ppe_preconditioner_builds.values.sum()) == 0
+    assert r.cg_iterations_mean.values[-1] < jacobi_dam_break.cg_iterations_mean.values[-1] / 3
+    builds = int(r.ppe_preconditioner_builds.values[1:].sum())
+    assert builds >= 1 and float(np.nansum(r.ppe_setup_s.values)) > 0.0
+    solves = int(r.step.values[-1]) - int(r.step.values[0])
+    # ic factors at every solve (a step whose right-hand side is zero has none); a reuse, a few times
+    assert builds <= solves / 4 if reused else builds >= 0.9 * solves
+    assert int(jacobi_dam_break.ppe_preconditioner_builds.values.sum()) == 0
 
 
 @pytest.mark.parametrize("over, word", [

@@ -84,14 +84,16 @@ def fixed_size_system(A, diag, b, x0, pos, m_full):
     return A_full, diag_full, b_full, x0_full
 
 
-class AMGReuseCG(CGSolver):
-    """CG with a pyamg smoothed-aggregation V-cycle kept across steps.
+class ReusedPreconditionerCG(CGSolver):
+    """CG with a preconditioner kept across steps, rebuilt by a rule (any SPD preconditioner).
 
-    The hierarchy is (re)built on the current matrix when there is none, when the
-    rows of the system (``key``: the particle of every row) differ from those it was
-    built for, or when the previous solve took more than ``rebuild_ratio`` times the
-    iterations of the first solve after the last build. A solve with a stale
-    hierarchy that does not converge is repeated once with a fresh one.
+    The preconditioner is (re)built on the current matrix when there is none, when
+    the rows of the system (``key``: the particle of every row) differ from those it
+    was built for, or when the previous solve took more than ``rebuild_ratio`` times
+    the iterations of the first solve after the last build. A solve with a stale
+    preconditioner that does not converge is repeated once with a fresh one.
+    Subclasses give ``build(A)`` (the preconditioner of A) and
+    ``cg(M, A, b, x0)`` (the solve with it: x, iterations, info).
     """
 
     fixed_size = True
@@ -104,6 +106,12 @@ class AMGReuseCG(CGSolver):
         self._base = None  # iterations of the first solve after the last build
         self._last = 0
 
+    def build(self, A):
+        raise NotImplementedError
+
+    def cg(self, M, A, b, x0):
+        raise NotImplementedError
+
     def _stale(self, key):
         if self._M is None or self._key is None or not np.array_equal(self._key, key):
             return True
@@ -111,7 +119,7 @@ class AMGReuseCG(CGSolver):
 
     def _build(self, A, key):
         t0 = _time.perf_counter()
-        self._M = amg_preconditioner(A)
+        self._M = self.build(A)
         self.setup_s += _time.perf_counter() - t0
         self.builds += 1
         self._key = key.copy()
@@ -121,14 +129,25 @@ class AMGReuseCG(CGSolver):
         fresh = self._stale(key)
         if fresh:
             self._build(A, key)
-        x, its, info = self._scipy_cg(A, b, x0, self._M)
+        x, its, info = self.cg(self._M, A, b, x0)
         last = its
         if info != 0 and not fresh:
             self._build(A, key)
-            x, last, info = self._scipy_cg(A, b, x0, self._M)
+            x, last, info = self.cg(self._M, A, b, x0)
             its += last
             fresh = True
         if fresh:
             self._base = last
         self._last = last
         return x, its, info
+
+
+class AMGReuseCG(ReusedPreconditionerCG):
+    """CG with a pyamg smoothed-aggregation V-cycle kept across steps (the rule of
+    :class:`ReusedPreconditionerCG`)."""
+
+    def build(self, A):
+        return amg_preconditioner(A)
+
+    def cg(self, M, A, b, x0):
+        return self._scipy_cg(A, b, x0, M)

@@ -16,6 +16,10 @@ M^-1 = U^-1 D U^-T with D = diag(U), which is symmetric positive definite whenev
 every pivot is positive, as CG needs; a factorisation with a non-positive pivot is
 repeated with omega = 0, and if that fails too the solve falls back to Jacobi.
 
+The factor of an earlier step's matrix is still an SPD preconditioner of the current
+one (the argument of :mod:`mpsframe.pressure.amg_reuse`): :class:`ReusedIncompleteCholeskyCG`
+keeps it across steps on the fixed-size system and rebuilds it by the same rule.
+
 References: Meijerink & van der Vorst (1977), Math. Comp. 31:148-162 (IC(0));
 Gustafsson (1978), BIT 18:142-156 (MIC); Saad, Iterative Methods for Sparse Linear
 Systems, 2nd ed., sec. 10.3 (ILU(0), IKJ variant) and 10.3.5 (MILU).
@@ -28,6 +32,7 @@ import time as _time
 import numpy as np
 from numba import njit
 
+from mpsframe.pressure.amg_reuse import ReusedPreconditionerCG
 from mpsframe.pressure.cg import CGSolver, _csr_matvec, pcg
 
 
@@ -113,12 +118,20 @@ def apply_factor(indptr, indices, f, diag_pos, r, z):
 
 @njit(cache=True)
 def iccg(indptr, indices, data, f, diag_pos, b, x, tol, maxiter):
-    """CG preconditioned with the incomplete factor ``f`` (:func:`incomplete_factor`).
+    """CG preconditioned with the incomplete factor ``f`` (:func:`incomplete_factor`) of A itself.
 
     The algorithm and stopping test of :func:`mpsframe.pressure.cg.pcg`
     (||b - A x|| <= tol ||b||, recursive residual); solves in place from ``x``.
     Returns (iterations, converged).
     """
+    return iccg_stale(indptr, indices, data, indptr, indices, f, diag_pos, b, x, tol, maxiter)
+
+
+@njit(cache=True)
+def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, tol, maxiter):
+    """CG on A (``indptr, indices, data``) preconditioned with the incomplete factor of
+    another matrix of the same size (``f_indptr, f_indices, f, diag_pos``: its sorted pattern);
+    as :func:`iccg` otherwise."""
     n = b.shape[0]
     r = np.empty(n)
     ap = np.empty(n)
@@ -133,7 +146,7 @@ def iccg(indptr, indices, data, f, diag_pos, b, x, tol, maxiter):
     stop = tol * tol * bn
     if rn <= stop:
         return 0, True
-    apply_factor(indptr, indices, f, diag_pos, r, z)
+    apply_factor(f_indptr, f_indices, f, diag_pos, r, z)
     p = z.copy()
     rz = 0.0
     for k in range(n):
@@ -153,7 +166,7 @@ def iccg(indptr, indices, data, f, diag_pos, b, x, tol, maxiter):
             rn += r[k] * r[k]
         if rn <= stop:
             return it, True
-        apply_factor(indptr, indices, f, diag_pos, r, z)
+        apply_factor(f_indptr, f_indices, f, diag_pos, r, z)
         rz_new = 0.0
         for k in range(n):
             rz_new += r[k] * z[k]
@@ -178,27 +191,66 @@ class IncompleteCholeskyCG(CGSolver):
         self.fallbacks = 0
 
     def factor(self, A):
-        """(sorted A, diagonal positions, factor) or None when no positive factor exists."""
-        A = A.sorted_indices() if not A.has_sorted_indices else A
-        pos = diagonal_positions(A.indptr, A.indices)
-        if (pos < 0).any():
-            return A, pos, None
-        f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, self.omega)
-        if not ok and self.omega != 0.0:
-            self.fallbacks += 1
-            f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, 0.0)
-        return A, pos, f if ok else None
+        """(sorted A's indptr, indices, factor, diagonal positions); factor None when no positive one exists."""
+        indptr, indices, f, pos, fallbacks = _factor(A, self.omega)
+        self.fallbacks += fallbacks
+        return indptr, indices, f, pos
 
     def _solve(self, A, b, diag, x0, key):
         m = b.shape[0]
         x = np.zeros(m) if x0 is None else np.array(x0, dtype=np.float64)
         t0 = _time.perf_counter()
-        A, pos, f = self.factor(A)
+        indptr, indices, f, pos = self.factor(A)
         self.setup_s += _time.perf_counter() - t0
         self.builds += 1
         if f is None:  # no positive incomplete factor: the robust fallback
             self.fallbacks += 1
             its, ok = pcg(A.indptr, A.indices, A.data, 1.0 / diag, b, x, self.tolerance, self.maxiter)
         else:
-            its, ok = iccg(A.indptr, A.indices, A.data, f, pos, b, x, self.tolerance, self.maxiter)
+            its, ok = iccg_stale(A.indptr, A.indices, A.data, indptr, indices, f, pos, b, x, self.tolerance,
+                                 self.maxiter)
+        return x, its, 0 if ok else max(its, 1)
+
+
+def _factor(A, omega):
+    """(indptr, indices, factor, diagonal positions, omega fallbacks) of A's incomplete
+    factor, the pattern sorted; factor None where no positive factor exists."""
+    A = A if A.has_sorted_indices else A.sorted_indices()
+    pos = diagonal_positions(A.indptr, A.indices)
+    if (pos < 0).any():
+        return A.indptr, A.indices, None, pos, 0
+    f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, omega)
+    fallbacks = 0
+    if not ok and omega != 0.0:
+        fallbacks = 1
+        f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, 0.0)
+    return A.indptr, A.indices, f if ok else None, pos, fallbacks
+
+
+class ReusedIncompleteCholeskyCG(ReusedPreconditionerCG):
+    """ICCG with the incomplete factor kept across steps (the rule of
+    :class:`~mpsframe.pressure.amg_reuse.ReusedPreconditionerCG`, on the fixed-size system).
+
+    A matrix with no positive factor is solved with Jacobi CG (``fallbacks`` counts it).
+    """
+
+    def __init__(self, tolerance, maxiter, omega=0.97, rebuild_ratio=1.5):
+        super().__init__(tolerance, maxiter, rebuild_ratio)
+        self.omega = omega
+        self.fallbacks = 0
+
+    def build(self, A):
+        indptr, indices, f, pos, fallbacks = _factor(A, self.omega)
+        self.fallbacks += fallbacks
+        return (indptr.copy(), indices.copy(), f, pos) if f is not None else None
+
+    def cg(self, M, A, b, x0):
+        x = np.zeros(b.shape[0]) if x0 is None else np.array(x0, dtype=np.float64)
+        if M is None:
+            self.fallbacks += 1
+            its, ok = pcg(A.indptr, A.indices, A.data, 1.0 / A.diagonal(), b, x, self.tolerance, self.maxiter)
+        else:
+            indptr, indices, f, pos = M
+            its, ok = iccg_stale(A.indptr, A.indices, A.data, indptr, indices, f, pos, b, x, self.tolerance,
+                                 self.maxiter)
         return x, its, 0 if ok else max(its, 1)

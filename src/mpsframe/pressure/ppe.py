@@ -78,11 +78,14 @@ class PPEParams(Params):
         0.03, gt=0,
         description="default time.dt_max = min(l0/U, gravity_dt sqrt(l0/g)): the number-density source leaves a residual compression ~ g dt^2/(gamma l0) near walls, which destabilises the rest state above about 0.05 (Koshizuka-lab sample: 0.02); an explicit time.dt_max overrides it")
     clip_negative: bool = Field(True, description="set negative solved pressures to 0 (Koshizuka et al. 1998); with surface_depth > 0, pressures below the surface pressure to it")
-    preconditioner: Literal["jacobi", "none", "ic", "amg", "amg_reuse"] = Field(
-        "jacobi", description="CG preconditioner: jacobi (inverse diagonal), none, ic (incomplete Cholesky with the matrix's sparsity, relaxed by ic_omega, built every step in numba: ICCG), amg (pyamg smoothed aggregation, V-cycle, built every step; needs the optional pyamg), or amg_reuse (the same hierarchy kept across steps, rebuilt when the iterations rise past amg_rebuild_ratio times those after the last build or the pressure targets change; the system keeps one row per target, free-surface rows as identity rows)")
+    preconditioner: Literal["jacobi", "none", "ic", "ic_reuse", "amg", "amg_reuse"] = Field(
+        "jacobi", description="CG preconditioner: jacobi (inverse diagonal), none, ic (incomplete Cholesky with the matrix's sparsity, relaxed by ic_omega, built every step in numba: ICCG), ic_reuse (the same factor kept across steps, rebuilt as amg_reuse is, by ic_rebuild_ratio), amg (pyamg smoothed aggregation, V-cycle, built every step; needs the optional pyamg), or amg_reuse (the same hierarchy kept across steps, rebuilt when the iterations rise past amg_rebuild_ratio times those after the last build or the pressure targets change; the system keeps one row per target, free-surface rows as identity rows)")
     ic_omega: float = Field(
         0.97, ge=0.0, le=1.0,
-        description="ic: share of the dropped fill added to the pivots (0: IC(0), Meijerink & van der Vorst 1977; 1: modified IC, Gustafsson 1978)")
+        description="ic, ic_reuse: share of the dropped fill added to the pivots (0: IC(0), Meijerink & van der Vorst 1977; 1: modified IC, Gustafsson 1978)")
+    ic_rebuild_ratio: float = Field(
+        1.5, gt=1.0,
+        description="ic_reuse: refactor when a solve takes more than this times the iterations of the first solve after the last factorisation")
     amg_rebuild_ratio: float = Field(
         1.5, gt=1.0,
         description="amg_reuse: rebuild the hierarchy when a solve takes more than this times the iterations of the first solve after the last build")
@@ -216,7 +219,7 @@ class PPESolver(PressureSolver):
             raise ConfigError(f'pressure.preconditioner: given "{pc}"; it needs the optional package pyamg, which is not installed (pip install pyamg)')
         #: the CG solver (mpsframe.pressure.cg), kept for the run: it may keep a preconditioner across steps
         self.linear_solver = make_solver(pc, params.cg_backend, params.tolerance, params.maxiter, params.amg_rebuild_ratio,
-                                         params.ic_omega)
+                                         params.ic_omega, params.ic_rebuild_ratio)
 
     # ------------------------------------------------------------------ set-up
     def default_dt_max(self, sim) -> float:

@@ -8,18 +8,21 @@ from __future__ import annotations
 
 from mpsframe.pressure.amg_reuse import AMGReuseCG
 from mpsframe.pressure.cg import AMGRebuildCG, CGSolver, NumbaCG, ScipyCG
-from mpsframe.pressure.incomplete_cholesky import IncompleteCholeskyCG
+from mpsframe.pressure.incomplete_cholesky import IncompleteCholeskyCG, ReusedIncompleteCholeskyCG
 
 
 def make_solver(preconditioner: str, backend: str, tolerance: float, maxiter: int,
-                rebuild_ratio: float = 1.5, ic_omega: float = 0.97) -> CGSolver:
-    """The solver of ``preconditioner`` (jacobi, none, ic, amg, amg_reuse) and ``backend``
-    (scipy, numba; numba takes jacobi or none; ic is numba's own), as validated by the PPE's config."""
+                rebuild_ratio: float = 1.5, ic_omega: float = 0.97, ic_rebuild_ratio: float = 1.5) -> CGSolver:
+    """The solver of ``preconditioner`` (jacobi, none, ic, ic_reuse, amg, amg_reuse) and ``backend``
+    (scipy, numba; numba takes jacobi or none; ic and ic_reuse are numba's own), as validated by the
+    PPE's config."""
     if preconditioner in ("jacobi", "none"):
         cls = NumbaCG if backend == "numba" else ScipyCG
         return cls(tolerance, maxiter, jacobi=preconditioner == "jacobi")
     if preconditioner == "ic":
         return IncompleteCholeskyCG(tolerance, maxiter, ic_omega)
+    if preconditioner == "ic_reuse":
+        return ReusedIncompleteCholeskyCG(tolerance, maxiter, ic_omega, ic_rebuild_ratio)
     if preconditioner == "amg":
         return AMGRebuildCG(tolerance, maxiter)
     if preconditioner == "amg_reuse":
