@@ -1,13 +1,13 @@
 """PPE pressure solvers side by side on the Martin & Moyce dam break, one thread.
 
 Jacobi CG (scipy, ``jacobi``; numba, ``jacobi_numba``), incomplete-Cholesky CG
-(``ic``, numba), AMG rebuilt every step (``amg``) and the reused AMG hierarchy
-(``amg_reuse``), all at the shipped tolerance, plus the WC-MPS run of the same scene
+(``ic``, numba; its factor kept across steps, ``ic_reuse``), AMG rebuilt every step
+(``amg``) and the reused AMG hierarchy (``amg_reuse``), all at the shipped tolerance, plus the WC-MPS run of the same scene
 for the cost ratio per simulated second. Each run is a fresh process; the candidates
 run alternately, ``--repeat`` rounds.
 
     python benchmarks/bench_ppe_solvers.py [--across 40] [--t-end 0.1673] [--repeat 1]
-        [--cases jacobi jacobi_numba ic amg amg_reuse wc]
+        [--cases jacobi jacobi_numba ic ic_reuse amg amg_reuse wc]
 
 Columns: case, particles, steps, PPE solves, CG iterations per solve (mean, max),
 preconditioner builds, set-up s, solve s (CG without set-up), PPE s (assembly +

@@ -28,7 +28,7 @@ def _inverse(A, pos, f):
         e = np.zeros(n)
         e[j] = 1.0
         z = np.zeros(n)
-        apply_factor(A.indptr, A.indices, f, pos, e, z)
+        apply_factor(A.indptr, A.indices, f, pos, 1.0 / f[pos], e, z)
         out[:, j] = z
     return out
 

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from mpsframe.pressure.amg_reuse import ReusedPreconditionerCG
-from mpsframe.pressure.cg import CGSolver, _csr_matvec, pcg
+from mpsframe.pressure.cg import SUM_FASTMATH, CGSolver, _csr_matvec, pcg
 
 
 @njit(cache=True)
@@ -73,47 +73,67 @@ def incomplete_factor(indptr, indices, data, diag_pos, omega):
     n = indptr.shape[0] - 1
     f = data.copy()
     where = np.full(n, -1, np.int64)  # where[j]: position of column j in the row being eliminated
+    one = np.uint64(1)
     for i in range(n):
-        for q in range(indptr[i], indptr[i + 1]):
-            where[indices[q]] = q
+        row_lo, row_hi = np.uint64(indptr[i]), np.uint64(indptr[i + 1])
+        q = row_lo
+        while q < row_hi:
+            where[np.uint64(indices[q])] = q
+            q += one
         dropped = 0.0
-        for q in range(indptr[i], diag_pos[i]):
-            k = indices[q]
-            lik = f[q] / f[diag_pos[k]]
+        q = row_lo
+        while q < np.uint64(diag_pos[i]):
+            k = np.uint64(indices[q])
+            lik = f[q] / f[np.uint64(diag_pos[k])]
             f[q] = lik
-            for q2 in range(diag_pos[k] + 1, indptr[k + 1]):
-                m = where[indices[q2]]
+            q2 = np.uint64(diag_pos[k]) + one
+            k_hi = np.uint64(indptr[k + one])
+            while q2 < k_hi:
+                m = where[np.uint64(indices[q2])]
                 if m >= 0:
-                    f[m] -= lik * f[q2]
+                    f[np.uint64(m)] -= lik * f[q2]
                 else:
                     dropped += lik * f[q2]
+                q2 += one
+            q += one
         f[diag_pos[i]] -= omega * dropped
-        for q in range(indptr[i], indptr[i + 1]):
-            where[indices[q]] = -1
+        q = row_lo
+        while q < row_hi:
+            where[np.uint64(indices[q])] = -1
+            q += one
         if not f[diag_pos[i]] > 1e-12 * abs(data[diag_pos[i]]):
             return f, False
     return f, True
 
 
-@njit(cache=True)
-def apply_factor(indptr, indices, f, diag_pos, r, z):
-    """z = M^-1 r with M = U^T D^-1 U (U: the diagonal and upper part of ``f``, D its diagonal).
+@njit(cache=True, fastmath=SUM_FASTMATH)
+def apply_factor(indptr, indices, f, diag_pos, inv_pivot, r, z):
+    """z = M^-1 r with M = U^T D^-1 U (U: the diagonal and upper part of ``f``, D its diagonal;
+    ``inv_pivot`` = 1 / D, computed once per solve).
 
     Forward substitution U^T y = r by columns of U^T (rows of U), then the
     backward substitution U z = D y; D y is the forward pass's reduced right-hand
-    side itself, so the middle product costs nothing.
+    side itself, so the middle product costs nothing. Indices are read unsigned,
+    as in :func:`mpsframe.pressure.cg._csr_matvec`.
     """
     n = indptr.shape[0] - 1
     w = r.copy()
+    one = np.uint64(1)
     for i in range(n):
-        yi = w[i] / f[diag_pos[i]]
-        for q in range(diag_pos[i] + 1, indptr[i + 1]):
-            w[indices[q]] -= f[q] * yi
+        yi = w[i] * inv_pivot[i]
+        q = np.uint64(diag_pos[i]) + one
+        hi = np.uint64(indptr[i + 1])
+        while q < hi:
+            w[np.uint64(indices[q])] -= f[q] * yi
+            q += one
     for i in range(n - 1, -1, -1):
         s = w[i]
-        for q in range(diag_pos[i] + 1, indptr[i + 1]):
-            s -= f[q] * z[indices[q]]
-        z[i] = s / f[diag_pos[i]]
+        q = np.uint64(diag_pos[i]) + one
+        hi = np.uint64(indptr[i + 1])
+        while q < hi:
+            s -= f[q] * z[np.uint64(indices[q])]
+            q += one
+        z[i] = s * inv_pivot[i]
 
 
 @njit(cache=True)
@@ -136,6 +156,7 @@ def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, to
     r = np.empty(n)
     ap = np.empty(n)
     z = np.empty(n)
+    inv_pivot = 1.0 / f[diag_pos]
     _csr_matvec(indptr, indices, data, x, ap)
     bn = 0.0
     rn = 0.0
@@ -146,7 +167,7 @@ def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, to
     stop = tol * tol * bn
     if rn <= stop:
         return 0, True
-    apply_factor(f_indptr, f_indices, f, diag_pos, r, z)
+    apply_factor(f_indptr, f_indices, f, diag_pos, inv_pivot, r, z)
     p = z.copy()
     rz = 0.0
     for k in range(n):
@@ -166,7 +187,7 @@ def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, to
             rn += r[k] * r[k]
         if rn <= stop:
             return it, True
-        apply_factor(f_indptr, f_indices, f, diag_pos, r, z)
+        apply_factor(f_indptr, f_indices, f, diag_pos, inv_pivot, r, z)
         rz_new = 0.0
         for k in range(n):
             rz_new += r[k] * z[k]
