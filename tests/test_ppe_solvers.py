@@ -79,6 +79,28 @@ def test_reuse_same_answer_as_jacobi_on_a_matrix_it_was_not_built_for():
     np.testing.assert_allclose(x, xj, rtol=1e-7, atol=1e-9 * np.abs(xj).max())
 
 
+def test_threaded_pcg_same_as_serial():
+    """pcg_threaded is pcg's source with every row loop a prange: same iterations, same x
+    to round-off (the dot products' sums are split between threads)."""
+    import numba
+
+    from mpsframe.pressure.cg import pcg, pcg_threaded
+
+    A = laplacian(40, 1e-3)
+    b = np.random.default_rng(3).standard_normal(A.shape[0])
+    x1, x2 = np.zeros_like(b), np.zeros_like(b)
+    its1, ok1 = pcg(A.indptr, A.indices, A.data, 1.0 / A.diagonal(), b, x1, 1e-10, 2000)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    try:
+        its2, ok2 = pcg_threaded(A.indptr, A.indices, A.data, 1.0 / A.diagonal(), b, x2, 1e-10, 2000)
+    finally:
+        numba.set_num_threads(threads)
+    assert ok1 and ok2 and abs(its1 - its2) <= 1
+    assert np.linalg.norm(b - A @ x2) <= 1e-10 * np.linalg.norm(b)
+    np.testing.assert_allclose(x2, x1, rtol=1e-8, atol=1e-12 * np.abs(x1).max())
+
+
 @pytest.fixture(scope="module")
 def jacobi_dam_break(tmp_path_factory):
     res, ds = run({"time.end": 0.02, "output.every": 0.01, "pressure.preconditioner": "jacobi",

@@ -16,7 +16,7 @@ from __future__ import annotations
 import time as _time
 
 import numpy as np
-from numba import njit
+from numba import get_num_threads, njit, prange
 
 
 def import_pyamg():
@@ -53,57 +53,74 @@ def _csr_matvec(indptr, indices, data, x, out):
         lo = hi
 
 
-@njit(cache=True)
-def pcg(indptr, indices, data, inv_diag, b, x, tol, maxiter):
+def _pcg(indptr, indices, data, inv_diag, b, x, tol, maxiter):
     """Preconditioned conjugate gradient for the SPD CSR matrix A, M = diag(inv_diag).
 
     Hestenes & Stiefel (1952), preconditioned form (e.g. Saad, Iterative Methods
     for Sparse Linear Systems, alg. 9.1). Solves A x = b in place from the initial
     guess ``x``; stops when ||b - A x|| <= tol ||b|| (the recursive residual, as
     scipy.sparse.linalg.cg does). Returns (iterations, converged).
+
+    One source, compiled twice: :func:`pcg` (serial) and :func:`pcg_threaded` (every
+    loop over the rows a ``prange``: the product A p, the vector updates and the dot
+    products). The product has one site, A p, which is A x on the pass before the
+    first iteration (p = x there), so both builds share every line.
     """
     n = b.shape[0]
     r = np.empty(n)
+    z = np.empty(n)
     ap = np.empty(n)
-    _csr_matvec(indptr, indices, data, x, ap)
-    bn = 0.0
-    rn = 0.0
-    for k in range(n):
-        r[k] = b[k] - ap[k]
-        bn += b[k] * b[k]
-        rn += r[k] * r[k]
-    stop = tol * tol * bn
-    if rn <= stop:
-        return 0, True
-    z = r * inv_diag
-    p = z.copy()
+    p = x.copy()
+    one = np.uint64(1)
+    stop = 0.0
     rz = 0.0
-    for k in range(n):
-        rz += r[k] * z[k]
-    for it in range(1, maxiter + 1):
-        _csr_matvec(indptr, indices, data, p, ap)
-        pap = 0.0
-        for k in range(n):
-            pap += p[k] * ap[k]
-        if pap <= 0.0:  # not positive definite (or breakdown)
-            return it, False
-        alpha = rz / pap
+    for it in range(maxiter + 1):
+        for row in prange(n):  # ap = A p (unsigned indices: see _csr_matvec)
+            s = 0.0
+            q = np.uint64(indptr[row])
+            hi = np.uint64(indptr[row + 1])
+            while q < hi:
+                s += data[q] * p[np.uint64(indices[q])]
+                q += one
+            ap[row] = s
         rn = 0.0
-        for k in range(n):
-            x[k] += alpha * p[k]
-            r[k] -= alpha * ap[k]
-            rn += r[k] * r[k]
-        if rn <= stop:
-            return it, True
+        if it == 0:  # r = b - A x
+            bn = 0.0
+            for k in prange(n):
+                r[k] = b[k] - ap[k]
+                bn += b[k] * b[k]
+                rn += r[k] * r[k]
+            stop = tol * tol * bn
+            if rn <= stop:
+                return 0, True
+        else:
+            pap = 0.0
+            for k in prange(n):
+                pap += p[k] * ap[k]
+            if pap <= 0.0:  # not positive definite (or breakdown)
+                return it, False
+            alpha = rz / pap
+            for k in prange(n):
+                x[k] += alpha * p[k]
+                r[k] -= alpha * ap[k]
+                rn += r[k] * r[k]
+            if rn <= stop:
+                return it, True
         rz_new = 0.0
-        for k in range(n):
+        for k in prange(n):
             z[k] = r[k] * inv_diag[k]
             rz_new += r[k] * z[k]
-        beta = rz_new / rz
+        beta = rz_new / rz if it > 0 else 0.0
         rz = rz_new
-        for k in range(n):
+        for k in prange(n):
             p[k] = z[k] + beta * p[k]
     return maxiter, False
+
+
+#: :func:`_pcg` compiled serial
+pcg = njit(cache=True, fastmath=SUM_FASTMATH)(_pcg)
+#: :func:`_pcg` compiled with threads (numba's parallel backend, ``NUMBA_NUM_THREADS``)
+pcg_threaded = njit(cache=True, parallel=True, fastmath=SUM_FASTMATH)(_pcg)
 
 
 class CGSolver:
@@ -169,7 +186,8 @@ class ScipyCG(CGSolver):
 
 
 class NumbaCG(CGSolver):
-    """The same preconditioned CG compiled with numba (:func:`pcg`), Jacobi or none."""
+    """The same preconditioned CG compiled with numba, Jacobi or none: :func:`pcg` on one
+    numba thread, :func:`pcg_threaded` when numba has more (``NUMBA_NUM_THREADS``)."""
 
     def __init__(self, tolerance, maxiter, jacobi=True):
         super().__init__(tolerance, maxiter)
@@ -179,7 +197,8 @@ class NumbaCG(CGSolver):
         m = b.shape[0]
         x = np.zeros(m) if x0 is None else np.array(x0, dtype=np.float64)
         inv = 1.0 / diag if self.jacobi else np.ones(m)
-        its, ok = pcg(A.indptr, A.indices, A.data, inv, b, x, self.tolerance, self.maxiter)
+        solve = pcg_threaded if get_num_threads() > 1 else pcg
+        its, ok = solve(A.indptr, A.indices, A.data, inv, b, x, self.tolerance, self.maxiter)
         return x, its, 0 if ok else max(its, 1)
 
 
