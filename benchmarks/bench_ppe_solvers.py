@@ -1,4 +1,4 @@
-"""PPE pressure solvers side by side on the Martin & Moyce dam break, one thread.
+"""PPE pressure solvers side by side on the Martin & Moyce dam break, one numba thread (or ``--threads``).
 
 Jacobi CG (scipy, ``jacobi``; numba, ``jacobi_numba``), incomplete-Cholesky CG
 (``ic``, numba; its factor kept across steps, ``ic_reuse``), AMG rebuilt every step
@@ -6,7 +6,7 @@ Jacobi CG (scipy, ``jacobi``; numba, ``jacobi_numba``), incomplete-Cholesky CG
 for the cost ratio per simulated second. Each run is a fresh process; the candidates
 run alternately, ``--repeat`` rounds.
 
-    python benchmarks/bench_ppe_solvers.py [--across 40] [--t-end 0.1673] [--repeat 1]
+    python benchmarks/bench_ppe_solvers.py [--across 40] [--t-end 0.1673] [--repeat 1] [--threads 1]
         [--cases jacobi jacobi_numba ic ic_reuse amg amg_reuse wc]
 
 Columns: case, particles, steps, PPE solves, CG iterations per solve (mean, max),
@@ -86,11 +86,12 @@ def main(argv=None):
     ap.add_argument("--across", type=int, default=40)
     ap.add_argument("--t-end", type=float, default=3.1 / (2 * 9.81 / A) ** 0.5, help="[s]; default T = 3.1")
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--threads", type=int, default=1, help="NUMBA_NUM_THREADS of every run")
     ap.add_argument("--cases", nargs="+", default=["jacobi", "amg", "amg_reuse", "wc"])
     ap.add_argument("--markdown", help="also write the table as markdown to this file")
     args = ap.parse_args(argv)
     print(f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()} "
-          f"cores={os.cpu_count()}, python {platform.python_version()}, NUMBA_NUM_THREADS=1, "
+          f"cores={os.cpu_count()}, python {platform.python_version()}, NUMBA_NUM_THREADS={args.threads}, "
           f"{args.across} across, t_end {args.t_end:.4f} s")
     scene = {"scene.spacing": A / args.across, "time.end": args.t_end, "output.progress": False}
     rows = []
@@ -98,12 +99,12 @@ def main(argv=None):
     for _ in range(args.repeat):
         for case in args.cases:
             if case == "wc":
-                r = run_case_script(CASE, scene, ROOT / "configs" / "dam_break_wc.yaml", 1)
+                r = run_case_script(CASE, scene, ROOT / "configs" / "dam_break_wc.yaml", args.threads)
             else:
                 over = dict(scene, **{"pressure.preconditioner": case.removesuffix("_numba")})
                 if case.endswith("_numba"):
                     over["pressure.cg_backend"] = "numba"
-                r = run_case_script(CASE, over, ROOT / "configs" / "dam_break_ppe.yaml", 1)
+                r = run_case_script(CASE, over, ROOT / "configs" / "dam_break_ppe.yaml", args.threads)
             rows.append(row(case, r))
             print(" | ".join(rows[-1]), flush=True)
     if args.markdown:

@@ -1,6 +1,7 @@
 # Projection-MPS (PPE) dam break of Martin & Moyce (1952): the scene of configs/dam_break_wc.yaml
 # (square-base column, n^2 = 2, a = 2.25 in = 0.05715 m, 20 particles across) with the pressure
-# Poisson equation solved by Jacobi-preconditioned CG. Comparison with WC-MPS: docs/ppe.md.
+# Poisson equation solved by incomplete-Cholesky CG, the factor kept across steps. Comparison with
+# WC-MPS and the other solvers: docs/ppe.md.
 scene:
   name: dam_break
   dim: 2
@@ -30,8 +31,10 @@ pressure:
     relaxation: 0.5           # gamma (Koshizuka-lab sample: 0.2; see docs/ppe.md)
     compressibility: 4.5e-10  # alpha [Pa-1]
     gravity_dt: 0.03          # default dt_max = min(l0/U, 0.03 sqrt(l0/g)) = 5.2e-4 s here
-    preconditioner: jacobi
-    cg_backend: scipy         # scipy.sparse.linalg.cg (numba: the same CG compiled)
+    preconditioner: ic_reuse  # incomplete-Cholesky CG in numba, the factor kept across steps and
+                              # rebuilt when the iterations rise 1.5x (jacobi: the robust fallback)
+    ic_omega: 0.97            # relaxed modified IC(0)
+    cg_backend: scipy         # for jacobi and none: scipy.sparse.linalg.cg (numba: the same CG compiled)
     tolerance: 1.0e-8
     maxiter: 5000
     initial_guess: previous

@@ -62,20 +62,21 @@ def _pcg(indptr, indices, data, inv_diag, b, x, tol, maxiter):
     scipy.sparse.linalg.cg does). Returns (iterations, converged).
 
     One source, compiled twice: :func:`pcg` (serial) and :func:`pcg_threaded` (every
-    loop over the rows a ``prange``: the product A p, the vector updates and the dot
-    products). The product has one site, A p, which is A x on the pass before the
-    first iteration (p = x there), so both builds share every line.
+    loop over the rows a ``prange``). The product has one site, A p, which is A x on
+    the pass before the first iteration (p = x there), so both builds share every
+    line; an iteration makes three passes over the rows (A p with p.Ap; x, r, r.r and
+    r.z; p), so that the threaded build starts three parallel loops, not six.
     """
     n = b.shape[0]
     r = np.empty(n)
-    z = np.empty(n)
     ap = np.empty(n)
     p = x.copy()
     one = np.uint64(1)
     stop = 0.0
     rz = 0.0
     for it in range(maxiter + 1):
-        for row in prange(n):  # ap = A p (unsigned indices: see _csr_matvec)
+        pap = 0.0
+        for row in prange(n):  # ap = A p and p.A p (unsigned indices: see _csr_matvec)
             s = 0.0
             q = np.uint64(indptr[row])
             hi = np.uint64(indptr[row + 1])
@@ -83,37 +84,36 @@ def _pcg(indptr, indices, data, inv_diag, b, x, tol, maxiter):
                 s += data[q] * p[np.uint64(indices[q])]
                 q += one
             ap[row] = s
+            pap += p[row] * s
         rn = 0.0
-        if it == 0:  # r = b - A x
+        rz_new = 0.0
+        if it == 0:  # r = b - A x, z = M^-1 r
             bn = 0.0
             for k in prange(n):
-                r[k] = b[k] - ap[k]
+                rk = b[k] - ap[k]
+                r[k] = rk
                 bn += b[k] * b[k]
-                rn += r[k] * r[k]
+                rn += rk * rk
+                rz_new += rk * rk * inv_diag[k]
             stop = tol * tol * bn
             if rn <= stop:
                 return 0, True
         else:
-            pap = 0.0
-            for k in prange(n):
-                pap += p[k] * ap[k]
             if pap <= 0.0:  # not positive definite (or breakdown)
                 return it, False
             alpha = rz / pap
             for k in prange(n):
                 x[k] += alpha * p[k]
-                r[k] -= alpha * ap[k]
-                rn += r[k] * r[k]
+                rk = r[k] - alpha * ap[k]
+                r[k] = rk
+                rn += rk * rk
+                rz_new += rk * rk * inv_diag[k]
             if rn <= stop:
                 return it, True
-        rz_new = 0.0
-        for k in prange(n):
-            z[k] = r[k] * inv_diag[k]
-            rz_new += r[k] * z[k]
         beta = rz_new / rz if it > 0 else 0.0
         rz = rz_new
-        for k in prange(n):
-            p[k] = z[k] + beta * p[k]
+        for k in prange(n):  # p = z + beta p, z = M^-1 r never stored
+            p[k] = r[k] * inv_diag[k] + beta * p[k]
     return maxiter, False
 
 
