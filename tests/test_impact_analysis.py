@@ -279,3 +279,22 @@ def test_report_command_writes_table_and_charts(tmp_path, capsys):
     assert "| P1 | 0.3934 | 11267 | 0.415 |" in text
     assert len(list((tmp_path / "rep").glob("spheric_*.png"))) == 12
     assert main(["lobovsky", str(run), "--label", "nope", "--out", str(tmp_path / "rep")]) == 2
+
+
+def test_wall_time_per_simulated_second_of_a_restarted_run():
+    """A restart's wall_time_s covers the steps since its restart frame, so the span does too."""
+    import xarray as xr
+
+    from mpsframe.analysis.impact import wall_time_per_simulated_second
+
+    t = np.array([0.0, 0.5, 1.0, 1.5])
+    ds = xr.Dataset({"step": ("time", np.array([0, 100, 200, 300]))}, coords={"time": t},
+                    attrs={"wall_time_s": 50.0})
+    assert wall_time_per_simulated_second(ds) == pytest.approx(50.0 / 1.5)
+    ds.attrs["restart_step"] = 200  # restarted from the frame at t = 1.0 s
+    assert wall_time_per_simulated_second(ds) == pytest.approx(50.0 / 0.5)
+    ds.attrs["wall_time_s"] = 0.0  # not finished
+    assert np.isnan(wall_time_per_simulated_second(ds))
+    ds.attrs["wall_time_s"] = 50.0
+    ds = ds.assign_coords(gauge_time=("gauge_time", np.array([0.0, 1.0, 1.75])))  # a probe past the last frame
+    assert wall_time_per_simulated_second(ds) == pytest.approx(50.0 / 0.75)
