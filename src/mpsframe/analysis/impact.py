@@ -290,22 +290,23 @@ def wall_time_per_simulated_second(ds):
     frames, or the probe series where they go further: a failed run samples its
     probes up to the failing step). A restarted run's ``wall_time_s`` is that of its
     last invocation, so its span starts at the frame it restarted from
-    (``restart_step``). NaN when
-    the run has not finished (``wall_time_s`` still 0) or has one frame.
+    (``restart_step``). NaN when the run has not finished (``wall_time_s`` still 0)
+    or has one frame.
     """
     wall = float(ds.attrs.get("wall_time_s", 0.0) or 0.0)
     t = np.asarray(ds["time"].values, float) if "time" in ds.variables else np.zeros(0)
     ok = np.isfinite(t)
-    t_first = float(t[ok].min()) if ok.any() else math.nan
+    if ok.sum() < 2:
+        return math.nan
+    t_first = float(t[ok].min())
     if "restart_step" in ds.attrs and "step" in ds.variables:
         at = np.flatnonzero(ok & (np.asarray(ds["step"].values) == int(ds.attrs["restart_step"])))
         if at.size:
             t_first = float(t[at[-1]])
-    t_last = float(t[ok].max()) if ok.sum() > 1 else math.nan
-    for name in ds.coords:  # a failed run's probe series go on past its last frame, to the failing step
-        if str(name).endswith("_time") and ds[name].size and ok.sum() > 1:
-            t_last = max(t_last, float(np.nanmax(np.asarray(ds[name].values, float))))
-    span = t_last - t_first if ok.sum() > 1 else 0.0
+    # a failed run's probe series go on past its last frame, to the failing step
+    t_last = max([float(t[ok].max())] + [float(np.nanmax(ds[name].values)) for name in ds.coords
+                                         if str(name).endswith("_time") and ds[name].size])
+    span = t_last - t_first
     return wall / span if wall > 0 and span > 0 else math.nan
 
 

@@ -137,21 +137,15 @@ def apply_factor(indptr, indices, f, diag_pos, inv_pivot, r, z):
 
 
 @njit(cache=True)
-def iccg(indptr, indices, data, f, diag_pos, b, x, tol, maxiter):
-    """CG preconditioned with the incomplete factor ``f`` (:func:`incomplete_factor`) of A itself.
+def iccg(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, tol, maxiter):
+    """CG on A (``indptr, indices, data``) preconditioned with the incomplete factor ``f``
+    (:func:`incomplete_factor`) of A or of another matrix of the same size
+    (``f_indptr, f_indices, diag_pos``: that matrix's sorted pattern).
 
     The algorithm and stopping test of :func:`mpsframe.pressure.cg.pcg`
     (||b - A x|| <= tol ||b||, recursive residual); solves in place from ``x``.
     Returns (iterations, converged).
     """
-    return iccg_stale(indptr, indices, data, indptr, indices, f, diag_pos, b, x, tol, maxiter)
-
-
-@njit(cache=True)
-def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, tol, maxiter):
-    """CG on A (``indptr, indices, data``) preconditioned with the incomplete factor of
-    another matrix of the same size (``f_indptr, f_indices, f, diag_pos``: its sorted pattern);
-    as :func:`iccg` otherwise."""
     n = b.shape[0]
     r = np.empty(n)
     ap = np.empty(n)
@@ -198,7 +192,39 @@ def iccg_stale(indptr, indices, data, f_indptr, f_indices, f, diag_pos, b, x, to
     return maxiter, False
 
 
-class IncompleteCholeskyCG(CGSolver):
+class _IncompleteCholeskyPreconditioner:
+    """The factor (``build``) and the solve with it (``cg``) that both IC solvers share;
+    ``fallbacks`` counts the factors redone with omega = 0 and the solves done with
+    Jacobi because no positive factor exists."""
+
+    def _init_factor(self, omega):
+        self.omega = omega
+        self.fallbacks = 0
+
+    def build(self, A):
+        """(sorted pattern indptr, indices, factor, diagonal positions) of A, or None."""
+        A = A if A.has_sorted_indices else A.sorted_indices()
+        pos = diagonal_positions(A.indptr, A.indices)
+        if (pos < 0).any():
+            return None
+        f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, self.omega)
+        if not ok and self.omega != 0.0:
+            self.fallbacks += 1
+            f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, 0.0)
+        return (A.indptr.copy(), A.indices.copy(), f, pos) if ok else None
+
+    def cg(self, M, A, b, x0):
+        x = np.zeros(b.shape[0]) if x0 is None else np.array(x0, dtype=np.float64)
+        if M is None:  # no positive incomplete factor: the robust fallback
+            self.fallbacks += 1
+            its, ok = pcg(A.indptr, A.indices, A.data, 1.0 / A.diagonal(), b, x, self.tolerance, self.maxiter)
+        else:
+            indptr, indices, f, pos = M
+            its, ok = iccg(A.indptr, A.indices, A.data, indptr, indices, f, pos, b, x, self.tolerance, self.maxiter)
+        return x, its, 0 if ok else max(its, 1)
+
+
+class IncompleteCholeskyCG(_IncompleteCholeskyPreconditioner, CGSolver):
     """ICCG in numba: a (relaxed, modified) incomplete-Cholesky factor built every step.
 
     ``omega``: 0 = IC(0), 1 = MIC(0). ``setup_s`` accumulates the factorisation
@@ -208,47 +234,17 @@ class IncompleteCholeskyCG(CGSolver):
 
     def __init__(self, tolerance, maxiter, omega=0.97):
         super().__init__(tolerance, maxiter)
-        self.omega = omega
-        self.fallbacks = 0
-
-    def factor(self, A):
-        """(sorted A's indptr, indices, factor, diagonal positions); factor None when no positive one exists."""
-        indptr, indices, f, pos, fallbacks = _factor(A, self.omega)
-        self.fallbacks += fallbacks
-        return indptr, indices, f, pos
+        self._init_factor(omega)
 
     def _solve(self, A, b, diag, x0, key):
-        m = b.shape[0]
-        x = np.zeros(m) if x0 is None else np.array(x0, dtype=np.float64)
         t0 = _time.perf_counter()
-        indptr, indices, f, pos = self.factor(A)
+        M = self.build(A)
         self.setup_s += _time.perf_counter() - t0
         self.builds += 1
-        if f is None:  # no positive incomplete factor: the robust fallback
-            self.fallbacks += 1
-            its, ok = pcg(A.indptr, A.indices, A.data, 1.0 / diag, b, x, self.tolerance, self.maxiter)
-        else:
-            its, ok = iccg_stale(A.indptr, A.indices, A.data, indptr, indices, f, pos, b, x, self.tolerance,
-                                 self.maxiter)
-        return x, its, 0 if ok else max(its, 1)
+        return self.cg(M, A, b, x0)
 
 
-def _factor(A, omega):
-    """(indptr, indices, factor, diagonal positions, omega fallbacks) of A's incomplete
-    factor, the pattern sorted; factor None where no positive factor exists."""
-    A = A if A.has_sorted_indices else A.sorted_indices()
-    pos = diagonal_positions(A.indptr, A.indices)
-    if (pos < 0).any():
-        return A.indptr, A.indices, None, pos, 0
-    f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, omega)
-    fallbacks = 0
-    if not ok and omega != 0.0:
-        fallbacks = 1
-        f, ok = incomplete_factor(A.indptr, A.indices, A.data, pos, 0.0)
-    return A.indptr, A.indices, f if ok else None, pos, fallbacks
-
-
-class ReusedIncompleteCholeskyCG(ReusedPreconditionerCG):
+class ReusedIncompleteCholeskyCG(_IncompleteCholeskyPreconditioner, ReusedPreconditionerCG):
     """ICCG with the incomplete factor kept across steps (the rule of
     :class:`~mpsframe.pressure.amg_reuse.ReusedPreconditionerCG`, on the fixed-size system).
 
@@ -257,21 +253,4 @@ class ReusedIncompleteCholeskyCG(ReusedPreconditionerCG):
 
     def __init__(self, tolerance, maxiter, omega=0.97, rebuild_ratio=1.5):
         super().__init__(tolerance, maxiter, rebuild_ratio)
-        self.omega = omega
-        self.fallbacks = 0
-
-    def build(self, A):
-        indptr, indices, f, pos, fallbacks = _factor(A, self.omega)
-        self.fallbacks += fallbacks
-        return (indptr.copy(), indices.copy(), f, pos) if f is not None else None
-
-    def cg(self, M, A, b, x0):
-        x = np.zeros(b.shape[0]) if x0 is None else np.array(x0, dtype=np.float64)
-        if M is None:
-            self.fallbacks += 1
-            its, ok = pcg(A.indptr, A.indices, A.data, 1.0 / A.diagonal(), b, x, self.tolerance, self.maxiter)
-        else:
-            indptr, indices, f, pos = M
-            its, ok = iccg_stale(A.indptr, A.indices, A.data, indptr, indices, f, pos, b, x, self.tolerance,
-                                 self.maxiter)
-        return x, its, 0 if ok else max(its, 1)
+        self._init_factor(omega)
