@@ -63,6 +63,28 @@ def system(sim, rows, compressibility=0.0):
     return assemble(sim, all_loops(sim.kernel), rows, row_of, compressibility, sim.dt)
 
 
+@pytest.mark.parametrize("dim,m", [(2, 14), (3, 7)])
+def test_fixed_size_assembly_is_the_embedded_matrix_of_the_unknowns(dim, m):
+    """The fixed-size system assembled in one pass (one row per target, free-surface rows as
+    identity rows) is bit for bit the reduced matrix embedded by fixed_size_system."""
+    from mpsframe.pressure.amg_reuse import fixed_size_system
+
+    sim, n = lattice_sim(block(dim, m))
+    targets = np.arange(len(n))
+    interior = n >= 0.97 * sim.n0
+    rows = targets[interior]
+    A, diag, nfloat = system(sim, rows, compressibility=0.45e-9)
+    Af, df, _, _ = fixed_size_system(A, diag, np.zeros(len(rows)), None, np.nonzero(interior)[0], len(targets))
+    row_of = np.full(len(n), -1, np.int64)
+    row_of[rows] = np.nonzero(interior)[0]
+    B, dB, nfB = assemble(sim, all_loops(sim.kernel), targets, row_of, 0.45e-9, sim.dt, interior)
+    assert nfB == nfloat
+    np.testing.assert_array_equal(B.indptr, Af.indptr)
+    np.testing.assert_array_equal(B.indices, Af.indices)
+    np.testing.assert_array_equal(B.data, Af.data)
+    np.testing.assert_array_equal(dB, df)
+
+
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("dim,m", [(2, 14), (3, 7)])
 def test_matrix_symmetric_positive_definite_interior_problem(kernel, dim, m):

@@ -22,8 +22,9 @@ def _sweep(study, name):
 
 
 def test_the_shipped_studies_are_there():
-    assert sorted(p.name for p in STUDIES.glob("*.yaml")) == ["kernels.yaml", "obstacle_convergence.yaml", "self_convergence.yaml",
-                                                              "stability.yaml", "tank_convergence.yaml", "wc_vs_ppe.yaml"]
+    assert sorted(p.name for p in STUDIES.glob("*.yaml")) == ["kernels.yaml", "obstacle_convergence.yaml", "ppe_tolerance.yaml",
+                                                              "self_convergence.yaml", "stability.yaml", "tank_convergence.yaml",
+                                                              "wc_vs_ppe.yaml"]
     assert not list((ROOT / "configs").glob("study_*.yaml")), "the old study files were replaced by configs/studies/"
 
 
@@ -90,7 +91,18 @@ def test_self_convergence_studies_refine_by_two():
     assert h == [0.005, 0.01, 0.02] and tank.spec.refinement.metrics[0] == "bed_pressure_ratio"
 
 
-@pytest.mark.parametrize("name", ["wc_vs_ppe", "kernels", "stability", "self_convergence", "tank_convergence"])
+def test_ppe_tolerance_sweeps_the_tolerance_over_the_dam_break_and_the_tank():
+    st = load_study(STUDIES / "ppe_tolerance.yaml")
+    assert st.sweep_names == ["dam_break", "tank"] and len(st.cases) == 12
+    for sweep in ("dam_break", "tank"):
+        cases = _sweep(st, sweep)
+        assert sorted(c.values["pressure.tolerance"] for c in cases) == [1e-10, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4]
+        assert {c.raw["pressure"]["solver"] for c in cases} == {"ppe"}
+        assert all(any(p["name"] == "number_density_error" for p in c.raw["probes"]) for c in cases)
+
+
+@pytest.mark.parametrize("name", ["wc_vs_ppe", "kernels", "stability", "self_convergence", "tank_convergence",
+                                  "ppe_tolerance"])
 def test_cli_lists_the_shipped_studies(name, capsys):
     from mpsframe.cli import main
 

@@ -10,6 +10,7 @@ def mpsframe_register(registry):
     from mpsframe.pressure.eos import EOSSolver
     from mpsframe.pressure.ppe import PPESolver
     from mpsframe.probes.basic import FrontProbe, TankProbe
+    from mpsframe.probes.number_density import NumberDensityErrorProbe
     from mpsframe.scenes.tanks import DamBreak, Hydrostatic
     from mpsframe.viscosity.newtonian import NewtonianViscosity, NoViscosity
 
@@ -24,6 +25,7 @@ def mpsframe_register(registry):
     registry.add("scene", Hydrostatic)
     registry.add("probe", FrontProbe)
     registry.add("probe", TankProbe)
+    registry.add("probe", NumberDensityErrorProbe)
     # sensors: time series on their own sampling interval
     from mpsframe.probes.force_sensor import ForceSensor
     from mpsframe.probes.pressure_sensor import PressureSensor

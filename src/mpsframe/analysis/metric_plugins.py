@@ -481,7 +481,49 @@ class TimeToFailure(Metric):
         }
 
 
-BUILTIN_METRICS = (FrontError, BedPressure, VelocityProfile, Conservation, TimeToFailure)
+# --------------------------------------------------------------------------
+# incompressibility error (the number_density_error probe)
+# --------------------------------------------------------------------------
+class NumberDensityErrorMetricParams(Params):
+    t_min: float = Field(0.0, ge=0, description="score the frames with t >= t_min [s] (0: every frame after the first)")
+
+
+class NumberDensityErrorMetric(Metric):
+    """Time statistics of the interior number-density error (probe ``number_density_error``).
+
+    Over the frames after the first with t >= ``t_min``: ``number_density_error_rms``
+    = mean_t of the frame's RMS of n/n0 - 1 over the interior fluid,
+    ``number_density_error_bias`` = mean_t of its mean (positive: compressed), and
+    ``number_density_error_peak`` = max_t of the frame's largest |n/n0 - 1|.
+    """
+
+    name = "number_density_error"
+    Params = NumberDensityErrorMetricParams
+    #: a resting tank with the probe, 10 x 5 particles
+    example_config = {"scene": {"name": "hydrostatic", "spacing": 0.02, "tank_length": 0.2, "water_depth": 0.1,
+                                "tank_height": 0.2},
+                      "probes": [{"name": "number_density_error"}, {"name": "tank"}]}
+    requires = ("number_density_error_rms", "number_density_error_mean", "number_density_error_max")
+    outputs = {
+        "number_density_error_rms": {"units": "1", "long_name": "time-mean RMS of n/n0 - 1 over the interior fluid"},
+        "number_density_error_bias": {"units": "1", "long_name": "time-mean of the mean n/n0 - 1 over the interior fluid"},
+        "number_density_error_peak": {"units": "1", "long_name": "largest |n/n0 - 1| of the interior fluid over the frames"},
+    }
+
+    def compute(self, ds, outcome):
+        self.require(ds)
+        t = np.asarray(ds["time"].values, float)
+        sel = (np.arange(t.size) > 0) & (t >= self.params.t_min - 1e-12)
+        if not sel.any():
+            raise MetricUnavailable(f"metric {self.name!r}: no frame after the first with t >= t_min = {self.params.t_min} s")
+        return {
+            "number_density_error_rms": float(np.nanmean(np.asarray(ds["number_density_error_rms"].values, float)[sel])),
+            "number_density_error_bias": float(np.nanmean(np.asarray(ds["number_density_error_mean"].values, float)[sel])),
+            "number_density_error_peak": float(np.nanmax(np.asarray(ds["number_density_error_max"].values, float)[sel])),
+        }
+
+
+BUILTIN_METRICS = (FrontError, BedPressure, VelocityProfile, Conservation, TimeToFailure, NumberDensityErrorMetric)
 
 
 def evaluate_metrics(metrics, ds, outcome) -> tuple[dict, list[str]]:

@@ -51,7 +51,6 @@ from mpsframe import variables as var
 from mpsframe.components import Params, PressureSolver
 from mpsframe.errors import ConfigError, NumericalFailure
 from mpsframe.operators.generate import load_loops
-from mpsframe.pressure.amg_reuse import fixed_size_system
 from mpsframe.pressure.cg import import_pyamg
 from mpsframe.pressure.solvers import make_solver
 from mpsframe.state import WALL
@@ -130,27 +129,38 @@ def floating_rows(indptr, indices, touches):
     return ~reached
 
 
-def assemble(sim, loops, rows, row_of, compressibility=0.0, dt=None):
+def assemble(sim, loops, rows, row_of, compressibility=0.0, dt=None, unknown=None):
     """Assemble the PPE matrix for ``rows`` as a scipy CSR matrix.
 
     A = -(1/rho) <lap> + (alpha/dt**2) I restricted to the unknowns, with the
     diagonal of every floating cluster (no Dirichlet neighbour anywhere in the
     cluster) doubled. Returns (A, diag, n_floating).
+
+    ``unknown`` (bool per row, default all): the rows that are unknowns; the others
+    (free-surface targets of a fixed-size system, :func:`mpsframe.pressure.amg_reuse.fixed_size_system`)
+    become identity rows d e_t, d the mean diagonal of the unknowns, with empty
+    columns (``row_of`` is -1 for them), so that the unknown block is the matrix of
+    the unknowns alone.
     """
     import scipy.sparse as sp
 
     st = sim.state
+    m = rows.shape[0]
+    all_unknown = unknown is None
+    if all_unknown:
+        unknown = np.ones(m, np.bool_)
     coef = 2.0 * sim.dim / (sim.lam * sim.n0_lap * sim.rho)
     indptr, indices, data, diag, touches = loops.ppe_matrix(
-        st.position, st.kind, sim.nl.start, sim.nl.index, rows, row_of, sim.re_lap, coef, sim.period)
+        st.position, st.kind, sim.nl.start, sim.nl.index, rows, row_of, unknown, sim.re_lap, coef, sim.period)
     if compressibility > 0.0:
-        diag += compressibility / (dt if dt is not None else sim.dt) ** 2
+        diag[unknown] += compressibility / (dt if dt is not None else sim.dt) ** 2
     floating = floating_rows(indptr, indices, touches)
     nfloat = int(np.count_nonzero(floating))
     if nfloat:
         diag[floating] *= 2.0
+    if not all_unknown:
+        diag[~unknown] = float(diag[unknown].mean()) if unknown.any() else 1.0
     data[indptr[:-1]] = diag
-    m = rows.shape[0]
     return sp.csr_matrix((data, indices, indptr), shape=(m, m)), diag, nfloat
 
 
@@ -383,8 +393,13 @@ class PPESolver(PressureSolver):
         if m:
             row_of = self.row_of
             row_of.fill(-1)
-            row_of[rows] = np.arange(m)
-            A, diag, nfloat = assemble(sim, self.loops, rows, row_of, pr.compressibility, dt_s)
+            fixed = self.linear_solver.fixed_size
+            if fixed:  # one row per target, the free-surface ones as identity rows
+                row_of[rows] = np.nonzero(interior)[0]
+                A, diag, nfloat = assemble(sim, self.loops, targets, row_of, pr.compressibility, dt_s, interior)
+            else:
+                row_of[rows] = np.arange(m)
+                A, diag, nfloat = assemble(sim, self.loops, rows, row_of, pr.compressibility, dt_s)
             b = self.source(sim, rows, dt_s)
             x0 = p[rows].copy() if pr.initial_guess == "previous" else None
             if p_s != 0.0:
@@ -395,11 +410,15 @@ class PPESolver(PressureSolver):
                 if x0 is not None:
                     x0 -= p_s
             t1 = _time.perf_counter()
-            if self.linear_solver.fixed_size:
-                pos = np.nonzero(interior)[0]
-                Af, df, bf, x0f = fixed_size_system(A, diag, b, x0, pos, targets.shape[0])
-                x, its, res, info = self.solve(Af, bf, df, x0f, targets)
-                x = x[pos]
+            if fixed:
+                bf = np.zeros(targets.shape[0])
+                bf[interior] = b
+                x0f = None
+                if x0 is not None:
+                    x0f = np.zeros(targets.shape[0])
+                    x0f[interior] = x0
+                x, its, res, info = self.solve(A, bf, diag, x0f, targets)
+                x = x[interior]
             else:
                 x, its, res, info = self.solve(A, b, diag, x0, rows)
             self._solve_time += _time.perf_counter() - t1
