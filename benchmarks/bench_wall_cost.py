@@ -7,9 +7,12 @@ stage function of the step plan (the first step, which loads the compiled code, 
 out), and splits each stage's time between the fluid and the walls with the rule that
 fits the stage:
 
-- ``neighbours``: the list rebuilt at the step's positions twice more, once for every
-  query particle (fluid and wall layer) and once for the fluid alone; the difference
-  is the walls' share (ghosts are binned but never queried).
+- neighbour-list builds (in whichever stage rebuilds the list: ``neighbours``, or
+  ``predict`` at the predicted positions): the list built at the last step's positions
+  twice more, once for every query particle (fluid and wall layer) and once for the
+  fluid alone; the builds of the timed steps times the first is their cost, times the
+  difference the walls' share (ghosts are binned but never queried). The rest of those
+  stages is fluid work.
 - ``number_density``: the same loop timed on the fluid targets and on the non-fluid
   targets separately (the PPE adds the wall layer; WC-MPS with extrapolated wall
   pressures computes it for the fluid only).
@@ -51,9 +54,11 @@ from mpsframe.neighbors.cell_list import build_neighbor_list
 from mpsframe.state import FLUID, WALL, GHOST
 over = json.loads(sys.argv[1])
 cfg = load_config(sys.argv[2], list(over.items()))
-acc, calls = {}, [0]
+acc, calls, builds0 = {}, [0], [0]
 def run(self, sim):
     first = calls[0] == 0
+    if calls[0] == 1:
+        builds0[0] = sim.counters["neighbor_builds"]
     for f in self.functions:
         t0 = time.perf_counter()
         f.call(sim)
@@ -98,15 +103,14 @@ pt = sim.pressure_targets
 print(json.dumps(dict(status=res.status, steps=steps, fluid=int((kind == FLUID).sum()), wall=int((kind == WALL).sum()),
                       ghost=int((kind == GHOST).sum()), stages=acc, nb_all=t_all, nb_fluid=t_fluid, nd_fluid=nd_f, nd_wall=nd_w,
                       ppe_wall_nnz_share=nnz_wall[0] / nnz_wall[1] if nnz_wall[1] else 0.0,
-                      pressure_wall_share=float((kind[pt] != FLUID).mean()), builds=int(sim.counters["neighbor_builds"]),
-                      wall=res.wall_time_s, setup=res.setup_time_s)))
+                      pressure_wall_share=float((kind[pt] != FLUID).mean()),
+                      builds=int(sim.counters["neighbor_builds"] - builds0[0]),
+                      wall_s=res.wall_time_s, setup=res.setup_time_s)))
 '''
 
 
 def wall_share(stage, r):
     """Share of a stage's time spent on wall-layer and ghost particles (the module's rules)."""
-    if stage == "neighbours":
-        return max(0.0, 1.0 - r["nb_fluid"] / r["nb_all"]) if r["nb_all"] > 0 else 0.0
     if stage == "number_density":
         total = r["nd_fluid"] + r["nd_wall"]
         return r["nd_wall"] / total if total > 0 else 0.0
@@ -142,13 +146,23 @@ def main(argv=None):
         print("| stage | component | ms / step | fluid ms | wall + ghost ms |")
         print("|---|---|---|---|---|")
         tot_f = tot_w = 0.0
+        builds_ms = 1e3 * r["builds"] * r["nb_all"] / n  # ms per step in neighbour-list builds
+        builds_wall = 1e3 * r["builds"] * max(r["nb_all"] - r["nb_fluid"], 0.0) / n
         for key, t in sorted(r["stages"].items(), key=lambda kv: -kv[1]):
             stage, owner, _ = key.split("|", 2)
-            w = wall_share(stage, r)
             ms = 1e3 * t / n
+            if stage in ("neighbours", "predict") and builds_ms > 0:
+                took = min(builds_ms, ms)  # the builds happen in one of these stages
+                builds_ms -= took
+                ms -= took
+            w = wall_share(stage, r)
             tot_f += ms * (1 - w)
             tot_w += ms * w
             print(f"| {stage} | {owner} | {ms:.2f} | {ms * (1 - w):.2f} | {ms * w:.2f} |")
+        nb = 1e3 * r["builds"] * r["nb_all"] / n
+        tot_f += nb - builds_wall
+        tot_w += builds_wall
+        print(f"| neighbour-list builds ({r['builds']}) | mps step | {nb:.2f} | {nb - builds_wall:.2f} | {builds_wall:.2f} |")
         print(f"| **step** | | **{tot_f + tot_w:.2f}** | **{tot_f:.2f}** ({100 * tot_f / (tot_f + tot_w):.0f} %) | "
               f"**{tot_w:.2f}** ({100 * tot_w / (tot_f + tot_w):.0f} %) |")
 
