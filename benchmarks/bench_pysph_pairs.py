@@ -4,13 +4,14 @@ Each pair runs, one after the other in fresh processes: mpsframe's
 ``configs/dam_break_wc.yaml`` at ``--across`` particles across the column (31: 3,814
 particles, against PySPH's 3,938 at its default spacing) over the whole run to T = 3.1,
 and PySPH's own example through ``shared/bench/pysph_dam_break.sh`` (installed on first
-use) to ``--tf`` seconds (1.0 s by default: past the surge's impact on the far wall, not
-only its first steps). The order alternates from pair to pair. Printed per pair: both
+use) to ``--tf`` seconds (0.8 s by default: past the surge's impact on the far wall, not
+only its first steps; PySPH 1.0b2's example stopped with a segmentation fault at 1.0 s on
+2026-12-22). The order alternates from pair to pair. Printed per pair: both
 rates in particle-steps per second (mpsframe's with its first step, which loads the
 compiled code, left out; PySPH's from its own log of the run after its compiling
 warm-up) and their ratio; then the median ratio.
 
-    python benchmarks/bench_pysph_pairs.py --pysph shared/bench/pysph_dam_break.sh [--pairs 5] [--across 31] [--tf 1.0]
+    python benchmarks/bench_pysph_pairs.py --pysph shared/bench/pysph_dam_break.sh [--pairs 5] [--across 31] [--tf 0.8]
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def main(argv=None):
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--across", type=int, default=31)
     ap.add_argument("--t-end", type=float, default=3.1 / (2 * 9.81 / A) ** 0.5, help="mpsframe's end time [s]; default T = 3.1")
-    ap.add_argument("--tf", type=float, default=1.0, help="PySPH's end time [s]")
+    ap.add_argument("--tf", type=float, default=0.8, help="PySPH's end time [s]")
     args = ap.parse_args(argv)
     print(f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()} cores={os.cpu_count()}, "
           f"python {platform.python_version()}, one thread each, load {os.getloadavg()[0]:.2f}")

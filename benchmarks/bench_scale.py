@@ -71,7 +71,7 @@ print(json.dumps(dict(status=res.status, particles=res.particles, fluid=res.flui
 
 def tank_overrides(n_target, dim):
     """Config overrides of a square resting tank of ~n_target particles, water 3/4 of its height."""
-    cells = max(8, int(round(n_target ** (1.0 / dim))) - 8)
+    cells = max(8, int(round((n_target / 0.75) ** (1.0 / dim))) - 8)  # the water fills 3/4 of the tank
     l0 = 1.0 / cells
     depth_cells = int(round(0.75 * cells))
     scene = {"name": "hydrostatic", "dim": dim, "spacing": l0, "tank_length": cells * l0,
@@ -144,22 +144,24 @@ def row_cells(r, wc=None):
     return cells
 
 
-def plot(rows, path):
+def plot(rows, path, machine=None):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    for key in sorted({(r["solver"], r.get("preconditioner"), r["threads"]) for r in rows if r["dim"] == 2}):
+    keys = sorted({(r["solver"], r.get("preconditioner"), r["threads"]) for r in rows if r["dim"] == 2})
+    for k, key in enumerate(keys):
+        colour = f"C{k}"
         sel = sorted((r for r in rows if r["dim"] == 2 and (r["solver"], r.get("preconditioner"), r["threads"]) == key),
                      key=lambda r: r["particles"])
         name = f"{label(key[0], key[1])}, {key[2]} thread{'s' if key[2] > 1 else ''}"
-        ax.plot([r["particles"] for r in sel], [r["fluid_rate"] for r in sel], "o-", label=name)
+        ax.plot([r["particles"] for r in sel], [r["fluid_rate"] for r in sel], "o-", color=colour, label=name)
         ppe_rows = [r for r in sel if r["solver"] == "ppe" and r["solves"]]
         if ppe_rows:
             ax2.plot([r["unknowns"] / r["solves"] for r in ppe_rows], [r["it"] / r["solves"] for r in ppe_rows],
-                     "o-", label=name)
+                     "o-", color=colour, label=name)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("particles (fluid, wall layer and ghosts)")
@@ -167,11 +169,12 @@ def plot(rows, path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax2.set_xscale("log")
+    ax2.set_yscale("log")
     ax2.set_xlabel("PPE unknowns")
     ax2.set_ylabel("CG iterations per solve")
     ax2.grid(True, which="both", alpha=0.3)
     ax2.legend(fontsize=8)
-    fig.suptitle(f"2D {rows[0]['scene']}, {platform.machine()}, {rows[0]['steps']} steps")
+    fig.suptitle(f"2D {rows[0]['scene']}, {machine or platform.machine()}, {rows[0]['steps']} steps")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     print(f"wrote {path}")
@@ -190,6 +193,7 @@ def main(argv=None):
     ap.add_argument("--3d", dest="three", action="store_true", help="also the 3D scene at ~1e5 particles")
     ap.add_argument("--plot", help="write the chart (fluid-particle rate and CG iterations against size)")
     ap.add_argument("--json", help="also write every case as JSON")
+    ap.add_argument("--machine", help="the machine's name in the chart's title (default: platform.machine())")
     args = ap.parse_args(argv)
     print(f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()} "
           f"cores={os.cpu_count()}, python {platform.python_version()}, scene {args.scene}, {args.steps} steps, "
@@ -218,7 +222,7 @@ def main(argv=None):
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
     if args.plot and rows:
-        plot(rows, args.plot)
+        plot(rows, args.plot, args.machine)
 
 
 if __name__ == "__main__":
