@@ -146,8 +146,8 @@ the spacing. It moves forward with every refinement (RMS over 0.5 <= T <= 3: 0.0
 to a/40, 0.060 a from a/40 to a/80; observed order 0.53), and the RMS distance of the a/20 front
 from the Richardson-extrapolated front is 0.28 a, larger than its error against the experiment
 (RMS(Z) 0.113). The extrapolated WC-MPS front is 0.26 a ahead of Martin & Moyce on average; the
-front of the film at least 6 mm thick converges faster (PPE-MPS: order 1.2, extrapolated front
-within RMS 0.065 a of the experiment). The agreement of the a/20 score with the experiment is
+front of the film at least 6 mm thick moves less (PPE-MPS: 0.027 a from a/80 to a/160, order 0.34,
+extrapolated front 0.14 a RMS from the experiment) but has not converged either. The agreement of the a/20 score with the experiment is
 therefore partly a cancellation of a front that is slow at coarse spacings, not a converged result.
 
 ### Snapshots at T = 2 and T = 6
