@@ -162,18 +162,14 @@ def plot(rows, path, machine=None):
         if ppe_rows:
             ax2.plot([r["unknowns"] / r["solves"] for r in ppe_rows], [r["it"] / r["solves"] for r in ppe_rows],
                      "o-", color=colour, label=name)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("particles (fluid, wall layer and ghosts)")
-    ax.set_ylabel("fluid-particle steps per second")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    ax2.set_xscale("log")
-    ax2.set_yscale("log")
-    ax2.set_xlabel("PPE unknowns")
-    ax2.set_ylabel("CG iterations per solve")
-    ax2.grid(True, which="both", alpha=0.3)
-    ax2.legend(fontsize=8)
+    for axis, xlabel, ylabel in ((ax, "particles (fluid, wall layer and ghosts)", "fluid-particle steps per second"),
+                                 (ax2, "PPE unknowns", "CG iterations per solve")):
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel(xlabel)
+        axis.set_ylabel(ylabel)
+        axis.grid(True, which="both", alpha=0.3)
+        axis.legend(fontsize=8)
     fig.suptitle(f"2D {rows[0]['scene']}, {machine or platform.machine()}, {rows[0]['steps']} steps")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
