@@ -42,7 +42,7 @@ from mpsframe.simulation import Simulation
 from mpsframe.pressure import ppe
 over = json.loads(sys.argv[1])
 cfg = load_config(sys.argv[2] if sys.argv[2] != "-" else None, list(over.items()))
-acc = dict(calls=0, solves=0, it=0, unknowns=0, compute=0.0, solve=0.0, setup=0.0)
+acc = dict(calls=0, solves=0, it=0, unknowns=0, compute=0.0, solve=0.0, pc_setup=0.0)
 orig_compute, orig_solve = ppe.PPESolver.compute, ppe.PPESolver.solve
 def compute(self, sim):
     # the first step loads the compiled code: left out of the split, as it is of the rate
@@ -50,7 +50,7 @@ def compute(self, sim):
     orig_compute(self, sim)
     if acc["calls"]:
         acc["compute"] += time.perf_counter() - t0
-        acc["setup"] += self.linear_solver.setup_s - s0
+        acc["pc_setup"] += self.linear_solver.setup_s - s0
     acc["calls"] += 1
 def solve(self, A, b, diag, x0, key=None):
     t0 = time.perf_counter()
@@ -65,7 +65,7 @@ res = sim.run(path=sys.argv[3], progress=False)
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 print(json.dumps(dict(status=res.status, particles=res.particles, fluid=res.fluid_particles, steps=res.steps,
                       rate=res.particle_steps_per_s, fluid_rate=res.fluid_particle_steps_per_s, peak=peak,
-                      setup_s=res.setup_time_s, wall=res.wall_time_s, **acc)))
+                      setup=res.setup_time_s, wall=res.wall_time_s, **acc)))
 '''
 
 
@@ -137,8 +137,8 @@ def row_cells(r, wc=None):
         if wc is not None and wc["rate"] > 0:
             ratio = f"{per_unknown * wc['rate']:.1f}"  # (s per unknown) / (s per particle-step)
         cells += [f"{r['it'] / r['solves']:.1f}", f"{r['unknowns'] // r['solves']:,}",
-                  f"{1e3 * (r['compute'] - r['solve']) / n:.1f}", f"{1e3 * r['setup'] / n:.1f}",
-                  f"{1e3 * (r['solve'] - r['setup']) / n:.1f}", ratio]
+                  f"{1e3 * (r['compute'] - r['solve']) / n:.1f}", f"{1e3 * r['pc_setup'] / n:.1f}",
+                  f"{1e3 * (r['solve'] - r['pc_setup']) / n:.1f}", ratio]
     else:
         cells += ["-"] * 6
     return cells
