@@ -81,7 +81,7 @@ def tank_overrides(n_target, dim):
     return {"scene": scene}
 
 
-def dam_break_overrides(n_target, dim):
+def dam_break_overrides(n_target):
     """Overrides of the shipped dam-break configs for ~n_target particles in all.
 
     The particles across the column follow from 19,984 particles at 86 across
@@ -106,7 +106,7 @@ def case(n_target, dim, solver, steps, threads, preconditioner="ic_reuse", scene
     else:
         if dim != 2:
             raise ValueError("the dam-break scaling runs in 2D")
-        over = dam_break_overrides(n_target, dim)
+        over = dam_break_overrides(n_target)
         config = str(ROOT / "configs" / ("dam_break_wc.yaml" if solver == "eos" else "dam_break_ppe.yaml"))
     over.update({"time.end": 100.0, "time.max_steps": steps, "output.every": 100.0,
                  "output.variables": ["kind"], "output.progress": False, "probes": []})

@@ -67,7 +67,7 @@ def system(sim, rows, compressibility=0.0):
 def test_fixed_size_assembly_is_the_embedded_matrix_of_the_unknowns(dim, m):
     """The fixed-size system assembled in one pass (one row per target, free-surface rows as
     identity rows) is bit for bit the reduced matrix embedded by fixed_size_system."""
-    from mpsframe.pressure.amg_reuse import fixed_size_system
+    from tests._fixed_size import fixed_size_system
 
     sim, n = lattice_sim(block(dim, m))
     targets = np.arange(len(n))

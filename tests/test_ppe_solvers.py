@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from mpsframe.pressure.amg_reuse import AMGReuseCG, fixed_size_system
+from mpsframe.pressure.amg_reuse import AMGReuseCG
+from tests._fixed_size import fixed_size_system
 from mpsframe.pressure.cg import ScipyCG
 from tests.conftest import run
 

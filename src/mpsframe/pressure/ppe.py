@@ -137,7 +137,7 @@ def assemble(sim, loops, rows, row_of, compressibility=0.0, dt=None, unknown=Non
     cluster) doubled. Returns (A, diag, n_floating).
 
     ``unknown`` (bool per row, default all): the rows that are unknowns; the others
-    (free-surface targets of a fixed-size system, :func:`mpsframe.pressure.amg_reuse.fixed_size_system`)
+    (free-surface targets of the fixed-size system of :mod:`mpsframe.pressure.amg_reuse`)
     become identity rows d e_t, d the mean diagonal of the unknowns, with empty
     columns (``row_of`` is -1 for them), so that the unknown block is the matrix of
     the unknowns alone.

@@ -50,8 +50,8 @@ class NumberDensityErrorProbe(Probe):
         fluid = np.nonzero(st.kind == FLUID)[0]
         nl = sim.nl
         out = np.zeros(st.capacity)
-        # the Verlet list holds every pair within its radius minus half the skin: all pairs within re
-        sim.ops.number_density(st.position, nl.start, nl.start[1:], nl.index, fluid, sim.re, sim.period, out)
+        # the loop and short neighbour list of the step's own number density (every pair within re)
+        sim.ops.number_density(st.position, nl.start, nl.short_end, nl.index, fluid, sim.re, sim.period, out)
         err = out[fluid] / sim.n0 - 1.0
         err = err[err >= self.params.beta - 1.0]
         if err.size == 0:
